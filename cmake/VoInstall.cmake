@@ -1,0 +1,17 @@
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+install(TARGETS vo EXPORT voTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/include/vo DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT voTargets NAMESPACE vo:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vo)
+configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/voConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/voConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vo)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/voConfigVersion.cmake
+  COMPATIBILITY SameMajorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/voConfig.cmake ${PROJECT_BINARY_DIR}/voConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vo)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/configs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/vo/configs)

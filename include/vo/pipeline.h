@@ -1,0 +1,132 @@
+// Copyright (c) 2026 The vo authors. BSD-3-Clause.
+//
+// PipelineBuilder and Pipeline: compose the stages and run them frame by frame.
+//
+// Per frame (Doc 6.5 p.1 and Johansson fig. 3.1 in one flow):
+//  1. build image pyramids (levels = max over the stages' needs);
+//  2. tracker in kTrackIntoLeft mode: track previous stereo features into the
+//     current left image, stereo-match them (the JPL re-match);
+//  3. detect new features in the left image (and right, if the matcher needs
+//     right features), retained features passed so cells are skipped;
+//     stereo-match them;
+//  4. tracker in kMatchStereoFeatures mode: match previous to current;
+//  5. outlier rejectors of phase kBeforeFit, in order;
+//  6. motion solvers in order, each started from the previous one's answer;
+//  7. rejectors of phase kAfterFit, each followed by a refit of the solver
+//     chain, up to max_refits times;
+//  8. accumulate T_world_curr; on failure use the fallback motion and report it.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "vo/camera.h"
+#include "vo/config.h"
+#include "vo/detector.h"
+#include "vo/motion_solver.h"
+#include "vo/outlier_rejector.h"
+#include "vo/status.h"
+#include "vo/stereo_matcher.h"
+#include "vo/tracker.h"
+#include "vo/types.h"
+
+namespace vo {
+
+struct PipelineOptions {
+  /// Minimum inliers for a motion to be accepted, >= 3.
+  int min_inliers = 8;
+  /// Refits after kAfterFit rejection, 0..20.
+  int max_refits = 3;
+  /// Motion used when a frame fails: "constant_velocity" (the last good
+  /// motion), "identity", or "prior" (the frame's prior when valid, else
+  /// constant velocity).
+  std::string fallback = "prior";
+  /// Predict the tracking window with the frame's prior when valid, else with
+  /// constant velocity ("constant_velocity") or identity ("identity").
+  std::string prediction = "constant_velocity";
+  /// Model refinement (Doc 6.5 p.30-31, step 7): keep a durable landmark per
+  /// track and fuse each new observation into it; solvers see the fused point.
+  bool model_refinement = false;
+  /// Drop tracks older than this many frames (0: never), forcing refresh.
+  int max_track_age = 0;
+
+  template <class V>
+  void ForEachField(V& v) {
+    v("min_inliers", min_inliers);
+    v("max_refits", max_refits);
+    v("fallback", fallback);
+    v("prediction", prediction);
+    v("model_refinement", model_refinement);
+    v("max_track_age", max_track_age);
+  }
+  Status Validate() const;
+};
+
+class Pipeline;
+
+/// Collects the camera, the stages and options, then Build()s a Pipeline.
+class PipelineBuilder {
+ public:
+  PipelineBuilder();
+  ~PipelineBuilder();
+  PipelineBuilder(PipelineBuilder&&) noexcept;
+  PipelineBuilder& operator=(PipelineBuilder&&) noexcept;
+
+  PipelineBuilder& SetCamera(const StereoCamera& camera);
+  PipelineBuilder& SetOptions(const PipelineOptions& options);
+  PipelineBuilder& SetDetector(std::unique_ptr<Detector> detector);
+  PipelineBuilder& SetStereoMatcher(std::unique_ptr<StereoMatcher> matcher);
+  PipelineBuilder& SetTracker(std::unique_ptr<Tracker> tracker);
+  PipelineBuilder& AddOutlierRejector(std::unique_ptr<OutlierRejector> rejector);
+  PipelineBuilder& AddMotionSolver(std::unique_ptr<MotionSolver> solver);
+
+  /// Reads `plugins`, `pipeline`, `detector`, `stereo_matcher`, `tracker`,
+  /// `outlier_rejectors`, `motion_solvers` from a config root (see
+  /// configs/*.yaml); stages are created through the registries. Unknown
+  /// top-level keys are errors.
+  Status FromConfig(const ConfigNode& root);
+
+  /// Validates the camera, that every required stage is present, and their
+  /// compatibility (e.g. a descriptor tracker needs a describing detector).
+  StatusOr<Pipeline> Build();
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
+
+/// Runs the stages on a stereo sequence. Owns its stages; starts no threads.
+/// Not thread-safe; move-only. Deterministic: the same frames and config give
+/// bit-identical results.
+class Pipeline {
+ public:
+  Pipeline(Pipeline&&) noexcept;
+  Pipeline& operator=(Pipeline&&) noexcept;
+  ~Pipeline();
+
+  /// Processes the next frame. Errors (non-OK) only for unusable input
+  /// (empty/wrong type/wrong size images); tracking failure is reported in
+  /// MotionResult::success/failure_reason and the pipeline keeps going. The
+  /// first frame returns success with identity motion.
+  StatusOr<MotionResult> Process(const StereoFrame& frame);
+
+  /// Pose of the latest frame in the first frame's camera frame.
+  Eigen::Isometry3d T_world_curr() const;
+  const StereoCamera& camera() const;
+  /// Forgets the sequence (next frame is a first frame).
+  void Reset();
+  /// The effective configuration (every option, defaults included) as YAML
+  /// that FromConfig() accepts.
+  std::string EffectiveConfigYaml() const;
+  /// Stereo features of the latest frame (for visualisation and tests).
+  const std::vector<StereoFeature>& CurrentFeatures() const;
+
+ private:
+  friend class PipelineBuilder;
+  struct Impl;
+  explicit Pipeline(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace vo

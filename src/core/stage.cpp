@@ -1,0 +1,115 @@
+// Copyright (c) 2026 The vo authors. BSD-3-Clause.
+//
+// The public, non-virtual entry points of the stage interfaces: they check
+// preconditions and then call the implementation.
+#include <string>
+
+#include "vo/detector.h"
+#include "vo/motion_solver.h"
+#include "vo/outlier_rejector.h"
+#include "vo/stereo_matcher.h"
+#include "vo/tracker.h"
+
+namespace vo {
+namespace {
+
+Status CheckPyramid(const std::vector<cv::Mat>& pyramid, const char* what) {
+  if (pyramid.empty() || pyramid[0].empty()) {
+    return InvalidArgumentError(std::string(what) + ": empty image");
+  }
+  for (std::size_t k = 0; k < pyramid.size(); ++k) {
+    if (pyramid[k].type() != CV_8UC1) {
+      return InvalidArgumentError(std::string(what) + ": pyramid level " +
+                                  std::to_string(k) +
+                                  " is not an 8-bit single-channel image (CV_8UC1)");
+    }
+  }
+  return OkStatus();
+}
+
+Status CheckFrame(const FrameState* frame, const char* what) {
+  if (frame == nullptr) return InvalidArgumentError(std::string(what) + " is null");
+  VO_RETURN_IF_ERROR(CheckPyramid(frame->left_pyramid, what));
+  VO_RETURN_IF_ERROR(CheckPyramid(frame->right_pyramid, what));
+  if (frame->left().size() != frame->right().size()) {
+    return InvalidArgumentError(std::string(what) + ": left and right sizes differ");
+  }
+  return OkStatus();
+}
+
+}  // namespace
+
+Status Detector::Detect(const std::vector<cv::Mat>& pyramid, ImageSide side,
+                        const std::vector<Feature2D>& retained, FeatureSet* out) {
+  if (out == nullptr) return InvalidArgumentError("Detector::Detect: out is null");
+  out->clear();
+  VO_RETURN_IF_ERROR(CheckPyramid(pyramid, "Detector::Detect"));
+  return DoDetect(pyramid, side, retained, out);
+}
+
+Status StereoMatcher::Match(const FrameState& frame, const StereoCamera& camera,
+                            const FeatureSet& left, std::vector<StereoFeature>* out) {
+  if (out == nullptr) return InvalidArgumentError("StereoMatcher::Match: out is null");
+  out->clear();
+  VO_RETURN_IF_ERROR(CheckFrame(&frame, "StereoMatcher::Match frame"));
+  VO_RETURN_IF_ERROR(camera.Validate());
+  if (!left.descriptors.empty() &&
+      left.descriptors.rows != static_cast<int>(left.features.size())) {
+    return InvalidArgumentError(
+        "StereoMatcher::Match: descriptors rows != number of left features");
+  }
+  if (NeedsDescriptors() && left.descriptors.empty() && !left.features.empty()) {
+    return FailedPreconditionError("StereoMatcher '" + name() +
+                                   "' needs descriptors on the left features");
+  }
+  return DoMatch(frame, camera, left, out);
+}
+
+Status Tracker::Track(const TrackingInput& input, TrackingOutput* out) {
+  if (out == nullptr) return InvalidArgumentError("Tracker::Track: out is null");
+  out->clear();
+  VO_RETURN_IF_ERROR(CheckFrame(input.prev, "Tracker::Track prev"));
+  VO_RETURN_IF_ERROR(CheckFrame(input.curr, "Tracker::Track curr"));
+  if (input.camera == nullptr) return InvalidArgumentError("Tracker::Track: camera is null");
+  VO_RETURN_IF_ERROR(DoTrack(input, out));
+  if (mode() == TrackerMode::kTrackIntoLeft && out->curr_left.size() != out->matches.size()) {
+    return InternalError("Tracker '" + name() + "': curr_left and matches differ in size");
+  }
+  for (const TemporalMatch& m : out->matches) {
+    if (m.prev < 0 || m.prev >= static_cast<int>(input.prev->stereo.size())) {
+      return InternalError("Tracker '" + name() + "': match refers to a missing feature");
+    }
+  }
+  return OkStatus();
+}
+
+Status OutlierRejector::Reject(const RejectionInput& input,
+                               std::vector<std::uint8_t>* inlier) {
+  if (inlier == nullptr || input.prev == nullptr || input.curr == nullptr ||
+      input.camera == nullptr) {
+    return InvalidArgumentError("OutlierRejector::Reject: null input");
+  }
+  if (input.prev->size() != input.curr->size() || inlier->size() != input.prev->size()) {
+    return InvalidArgumentError("OutlierRejector::Reject: prev, curr and inlier sizes differ");
+  }
+  if (phase() == RejectorPhase::kAfterFit && input.motion == nullptr) {
+    return InvalidArgumentError("OutlierRejector '" + name() +
+                                "' runs after the fit and needs the motion");
+  }
+  return DoReject(input, inlier);
+}
+
+Status MotionSolver::Solve(const MotionProblem& problem, MotionEstimate* out) {
+  if (out == nullptr || problem.prev == nullptr || problem.curr == nullptr ||
+      problem.inlier == nullptr || problem.camera == nullptr) {
+    return InvalidArgumentError("MotionSolver::Solve: null input");
+  }
+  if (problem.prev->size() != problem.curr->size() ||
+      problem.inlier->size() != problem.prev->size()) {
+    return InvalidArgumentError("MotionSolver::Solve: prev, curr and inlier sizes differ");
+  }
+  *out = MotionEstimate();
+  return DoSolve(problem, out);
+}
+
+}  // namespace vo
