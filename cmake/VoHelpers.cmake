@@ -23,7 +23,21 @@ function(vo_add_component name dir)
   if(NOT _srcs)
     return()
   endif()
-  add_library(vo_${name} OBJECT ${_srcs})
+  vo_add_object_library(${name} ${_srcs})
+endfunction()
+
+# vo_add_file_components(<dir>): one OBJECT component vo_<dir>_<stem> per
+# <dir>/<stem>.cpp (stage folders, where each file is one implementation).
+function(vo_add_file_components dir)
+  file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
+  foreach(src ${_srcs})
+    get_filename_component(stem ${src} NAME_WE)
+    vo_add_object_library(${dir}_${stem} ${src})
+  endforeach()
+endfunction()
+
+function(vo_add_object_library name)
+  add_library(vo_${name} OBJECT ${ARGN})
   set_target_properties(vo_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON
                                               CXX_VISIBILITY_PRESET default)
   target_include_directories(vo_${name} PUBLIC
@@ -33,6 +47,25 @@ function(vo_add_component name dir)
   target_include_directories(vo_${name} SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
   vo_target_flags(vo_${name})
   set_property(GLOBAL APPEND PROPERTY VO_COMPONENTS vo_${name})
+endfunction()
+
+# vo_add_test_dir(): one test executable per *_test.cpp of the current folder.
+# A line "// vo-test-libs: vo_core vo_detector_forstner" in the test source
+# links just those components (for isolated development); otherwise vo::vo.
+function(vo_add_test_dir)
+  file(GLOB _tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+  get_filename_component(_dir ${CMAKE_CURRENT_SOURCE_DIR} NAME)
+  foreach(t ${_tests})
+    get_filename_component(stem ${t} NAME_WE)
+    file(STRINGS ${t} _line REGEX "^// vo-test-libs:")
+    if(_line)
+      string(REGEX REPLACE "^// vo-test-libs:" "" _libs "${_line}")
+      separate_arguments(_libs)
+    else()
+      set(_libs vo::vo)
+    endif()
+    vo_add_test(vo_${_dir}_${stem} SOURCES ${t} LIBS ${_libs})
+  endforeach()
 endfunction()
 
 # vo_add_test(<name> SOURCES ... LIBS ...): a GoogleTest executable registered

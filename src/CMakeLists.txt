@@ -1,8 +1,11 @@
 # One OBJECT component per folder; `vo` (shared) is their union.
-set(VO_COMPONENT_DIRS core io sim eval correlation geometry detector stereo_matcher
-    tracker outlier_rejector motion_solver pipeline)
-foreach(dir ${VO_COMPONENT_DIRS})
+# Folders owned as a whole: one component each. Stage folders (one file per
+# implementation) and geometry: one component per file.
+foreach(dir core io sim eval correlation pipeline)
   vo_add_component(${dir} ${dir})
+endforeach()
+foreach(dir geometry detector stereo_matcher tracker outlier_rejector motion_solver)
+  vo_add_file_components(${dir})
 endforeach()
 get_property(_components GLOBAL PROPERTY VO_COMPONENTS)
 set(_objects "")

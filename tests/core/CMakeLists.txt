@@ -1,1 +1,1 @@
-vo_add_test(vo_core_test SOURCES config_test.cpp camera_test.cpp LIBS vo_core)
+vo_add_test_dir()

@@ -1,3 +1,4 @@
+// vo-test-libs: vo_core
 // Copyright (c) 2026 The vo authors. BSD-3-Clause.
 #include "vo/camera.h"
 

@@ -1,0 +1,25 @@
+find_package(benchmark REQUIRED)
+# Each benchmarks/<name>.cpp is a Google Benchmark binary. A line
+# "// vo-bench-libs: vo_core vo_correlation" links just those components.
+# Each benchmark also runs once in ctest with a tiny minimum time so it cannot rot.
+file(GLOB _benches CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_benchmark.cpp)
+foreach(b ${_benches})
+  get_filename_component(stem ${b} NAME_WE)
+  file(STRINGS ${b} _line REGEX "^// vo-bench-libs:")
+  if(_line)
+    string(REGEX REPLACE "^// vo-bench-libs:" "" _libs "${_line}")
+    separate_arguments(_libs)
+  else()
+    set(_libs vo::vo)
+  endif()
+  add_executable(${stem} ${b})
+  target_link_libraries(${stem} PRIVATE ${_libs} benchmark::benchmark)
+  target_include_directories(${stem} PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_compile_definitions(${stem} PRIVATE VO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  vo_target_flags(${stem})
+  if(VO_BUILD_TESTS)
+    add_test(NAME ${stem}_smoke COMMAND ${stem} --benchmark_min_time=0.01 --benchmark_filter=.
+             WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+    set_tests_properties(${stem}_smoke PROPERTIES TIMEOUT 300 LABELS benchmark)
+  endif()
+endforeach()

@@ -1,0 +1,13 @@
+# Each examples/<name>.cpp is a program linked against vo::vo.
+file(GLOB _programs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+foreach(p ${_programs})
+  get_filename_component(stem ${p} NAME_WE)
+  add_executable(${stem} ${p})
+  target_link_libraries(${stem} PRIVATE vo::vo)
+  target_include_directories(${stem} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  vo_target_flags(${stem})
+  install(TARGETS ${stem} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endforeach()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/plugin/CMakeLists.txt)
+  add_subdirectory(plugin)
+endif()
