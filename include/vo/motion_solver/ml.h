@@ -1,0 +1,84 @@
+// Copyright (c) 2026 The vo authors. BSD-3-Clause.
+//
+// "ml": Matthies' iterative maximum-likelihood motion refinement (Doc 6.5 p.25
+// step 6, p.26 "Big iteration" p.28; Matthies thesis B.6-B.11, which are not
+// in the seeds and are re-derived in schonemann.h / ml.cpp).
+//
+// residual = "3d" (faithful Matthies): minimise sum e^T W e with
+//   e = Q - R P - T, W = (Sigma_Q + R Sigma_P R^T)^-1, (R, T) = T_curr_prev,
+//   by Gauss-Newton on R = Exp(dtheta) R0, T = T0 + dT.
+// residual = "reprojection" (the "reprojection refinement" improvement):
+//   minimise the stereo reprojection error in pixels of every point in BOTH
+//   frames, 4 residuals (uL vL uR vR) per point per frame, whitened by the 2x2
+//   pixel covariances. Because the previous-frame point is itself only
+//   measured, each point's 3-D position X (previous frame) is a nuisance
+//   parameter: residuals pi(X) - z_prev and pi(R X + T) - z_curr; the points
+//   are eliminated with the Schur complement each iteration (a two-frame
+//   bundle adjustment). Fixing X = P and using only the 4 current residuals
+//   would ignore the previous frame's noise and make the covariance ~2x too
+//   small, which is why both frames are used.
+// Stops when |dtheta| (rad) + |dT| / max(|T|, translation_scale) < threshold;
+// failure after max_iterations. Covariance: Sigma_M = H^-1 (thesis B.11; for
+// "reprojection" the inverse Schur complement), mapped to the types.h right
+// perturbation of T_prev_curr with motion3d::MatthiesToRightPerturbation().
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "vo/config.h"
+#include "vo/motion_solver.h"
+#include "vo/motion_solver/schonemann.h"
+#include "vo/status.h"
+
+namespace vo {
+
+struct MlOptions {
+  /// "3d" (Matthies, default) or "reprojection" (see above).
+  std::string residual = "3d";
+  /// Maximum Gauss-Newton iterations, >= 1; not converged by then → failure.
+  int max_iterations = 30;
+  /// Convergence: |dtheta| (rad) + |dT| / max(|T|, translation_scale) below
+  /// this (Doc 6.5 p.28). > 0.
+  double convergence_threshold = 1e-9;
+  /// Metres; floor of |T| in the fractional translation change so that a
+  /// standing-still motion can converge. > 0.
+  double translation_scale = 1e-3;
+  /// Minimum number of inlier correspondences, >= 3.
+  int min_points = 3;
+  /// Options of the internal Schonemann fit used when the problem has no
+  /// initial estimate (weighting, observability limits).
+  std::string initial_weighting = "covariance";  ///< as SchonemannOptions::weighting
+  double max_rotation_sigma = 0.1;      ///< rad, 0 disables (as Schonemann)
+  double max_translation_sigma = 1.0;   ///< m, 0 disables (as Schonemann)
+
+  template <class V>
+  void ForEachField(V& v) {
+    v("residual", residual);
+    v("max_iterations", max_iterations);
+    v("convergence_threshold", convergence_threshold);
+    v("translation_scale", translation_scale);
+    v("min_points", min_points);
+    v("initial_weighting", initial_weighting);
+    v("max_rotation_sigma", max_rotation_sigma);
+    v("max_translation_sigma", max_translation_sigma);
+  }
+  Status Validate() const {
+    VO_VALIDATE(residual == "3d" || residual == "reprojection", "residual", residual);
+    VO_VALIDATE(max_iterations >= 1, "max_iterations", max_iterations);
+    VO_VALIDATE(convergence_threshold > 0.0, "convergence_threshold", convergence_threshold);
+    VO_VALIDATE(translation_scale > 0.0, "translation_scale", translation_scale);
+    VO_VALIDATE(min_points >= 3, "min_points", min_points);
+    VO_VALIDATE(initial_weighting == "covariance" || initial_weighting == "yang" ||
+                    initial_weighting == "uniform",
+                "initial_weighting", initial_weighting);
+    VO_VALIDATE(max_rotation_sigma >= 0.0, "max_rotation_sigma", max_rotation_sigma);
+    VO_VALIDATE(max_translation_sigma >= 0.0, "max_translation_sigma", max_translation_sigma);
+    return OkStatus();
+  }
+};
+
+/// Registry name "ml".
+StatusOr<std::unique_ptr<MotionSolver>> MakeMlSolver(const MlOptions& options = {});
+
+}  // namespace vo

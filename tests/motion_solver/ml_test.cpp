@@ -1,0 +1,197 @@
+// vo-test-libs: vo_core vo_geometry_so3 vo_motion_solver_schonemann vo_motion_solver_ml
+// Copyright (c) 2026 The vo authors. BSD-3-Clause.
+#include "vo/motion_solver/ml.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <iostream>
+#include <limits>
+#include <random>
+
+#include "vo/geometry/so3.h"
+#include "vo/motion_solver/schonemann.h"
+#include "vo/testing/motion_fixtures.h"
+
+namespace vo {
+namespace {
+
+using testing::NoiseModel;
+using testing::PixelNoise;
+
+MotionEstimate SolveWith(MotionSolver& solver, const testing::SyntheticPair& s,
+                         const StereoCamera& cam, const MotionEstimate* initial = nullptr) {
+  MotionProblem p;
+  p.prev = &s.prev;
+  p.curr = &s.curr;
+  p.inlier = &s.inlier;
+  p.camera = &cam;
+  p.initial = initial;
+  MotionEstimate e;
+  EXPECT_TRUE(solver.Solve(p, &e).ok());
+  return e;
+}
+
+TEST(Ml, ConversionToRightPerturbationMatchesFiniteDifferences) {
+  std::mt19937 rng(10);
+  std::normal_distribution<double> g(0, 1);
+  for (int trial = 0; trial < 20; ++trial) {
+    Eigen::Isometry3d T_cp = testing::RandomMotion(0.5, 3.0, &rng);
+    const Matrix6d A = motion3d::MatthiesToRightPerturbation(T_cp.translation());
+    for (int k = 0; k < 6; ++k) {
+      const double h = 1e-6;
+      Vector6d p = Vector6d::Zero();
+      p(k) = h;
+      Eigen::Isometry3d T_true = Eigen::Isometry3d::Identity();
+      T_true.linear() = ExpSO3(p.head<3>()) * T_cp.linear();
+      T_true.translation() = T_cp.translation() + p.tail<3>();
+      const Vector6d d = RightPerturbationError(T_cp.inverse(), T_true.inverse());
+      EXPECT_LT((d / h - A.col(k)).norm(), 1e-5) << "column " << k;
+    }
+  }
+  // Statistical check: samples of Matthies' perturbation with covariance S map
+  // to right perturbations with covariance A S A^T.
+  Eigen::Isometry3d T_cp = testing::RandomMotion(0.3, 2.0, &rng);
+  Matrix6d L = Matrix6d::Zero();
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j <= i; ++j) L(i, j) = (i == j ? 1.0 : 0.3) * 1e-3;
+  const Matrix6d S = L * L.transpose();
+  Matrix6d emp = Matrix6d::Zero();
+  const int n = 20000;
+  for (int s = 0; s < n; ++s) {
+    Vector6d z;
+    for (int k = 0; k < 6; ++k) z(k) = g(rng);
+    const Vector6d p = L * z;
+    Eigen::Isometry3d T_true = Eigen::Isometry3d::Identity();
+    T_true.linear() = ExpSO3(p.head<3>()) * T_cp.linear();
+    T_true.translation() = T_cp.translation() + p.tail<3>();
+    const Vector6d d = RightPerturbationError(T_cp.inverse(), T_true.inverse());
+    emp += d * d.transpose();
+  }
+  emp /= n;
+  Matrix6d expect;
+  ASSERT_TRUE(motion3d::MatthiesCovarianceToRight(S.inverse(), T_cp.translation(), &expect));
+  EXPECT_LT((emp - expect).norm() / expect.norm(), 0.05);
+}
+
+TEST(Ml, RecoversExactMotionBothResiduals) {
+  const StereoCamera cam = testing::KittiLikeCamera();
+  std::mt19937 rng(11);
+  for (const char* r : {"3d", "reprojection"}) {
+    MlOptions o;
+    o.residual = r;
+    auto solver = MakeMlSolver(o);
+    ASSERT_TRUE(solver.ok());
+    EXPECT_EQ((*solver)->name(), "ml");
+    for (int trial = 0; trial < 20; ++trial) {
+      const Eigen::Isometry3d T = testing::RandomMotion(0.2, 2.0, &rng);
+      auto s = testing::MakePair(cam, T, testing::RandomPointsInView(cam, 50, 3, 30, &rng),
+                                 NoiseModel(), &rng);
+      // From an identity initial estimate (far from the truth) ...
+      MotionEstimate init;
+      init.success = true;
+      MotionEstimate e = SolveWith(**solver, s, cam, &init);
+      ASSERT_TRUE(e.success) << r << ": " << e.failure_reason;
+      EXPECT_LE(RightPerturbationError(e.T_prev_curr, T).norm(), 1e-9) << r;
+      EXPECT_TRUE(e.covariance_valid);
+      // ... and from its own Schonemann fit.
+      e = SolveWith(**solver, s, cam);
+      ASSERT_TRUE(e.success) << e.failure_reason;
+      EXPECT_LE(RightPerturbationError(e.T_prev_curr, T).norm(), 1e-9) << r;
+    }
+  }
+}
+
+TEST(Ml, NotConvergedWithinMaxIterationsFails) {
+  const StereoCamera cam = testing::KittiLikeCamera();
+  std::mt19937 rng(12);
+  MlOptions o;
+  o.max_iterations = 1;
+  auto solver = MakeMlSolver(o);
+  const Eigen::Isometry3d T = testing::RandomMotion(0.2, 2.0, &rng);
+  auto s = testing::MakePair(cam, T, testing::RandomPointsInView(cam, 50, 3, 30, &rng),
+                             NoiseModel{PixelNoise::kGaussian, 0.5}, &rng);
+  MotionEstimate init;
+  init.success = true;  // identity: needs several iterations
+  MotionEstimate e = SolveWith(**solver, s, cam, &init);
+  EXPECT_FALSE(e.success);
+  EXPECT_FALSE(e.covariance_valid);
+  EXPECT_NE(e.failure_reason.find("not converged"), std::string::npos) << e.failure_reason;
+}
+
+TEST(Ml, BadInputFailsWithReason) {
+  const StereoCamera cam = testing::KittiLikeCamera();
+  std::mt19937 rng(13);
+  for (const char* r : {"3d", "reprojection"}) {
+    MlOptions o;
+    o.residual = r;
+    auto solver = MakeMlSolver(o);
+    const Eigen::Isometry3d T = testing::RandomMotion(0.05, 1.0, &rng);
+    auto check_fails = [&](const testing::SyntheticPair& s, const std::string& what) {
+      MotionEstimate e = SolveWith(**solver, s, cam);
+      EXPECT_FALSE(e.success) << r << " " << what;
+      EXPECT_FALSE(e.covariance_valid) << what;
+      EXPECT_FALSE(e.failure_reason.empty()) << what;
+      std::cout << "[ml " << r << "] " << what << " -> " << e.failure_reason << "\n";
+    };
+    check_fails(testing::MakePair(cam, T, testing::RandomPointsInView(cam, 2, 5, 10, &rng),
+                                  NoiseModel(), &rng),
+                "2 points");
+    std::vector<Eigen::Vector3d> line;
+    for (int i = 0; i < 10; ++i) line.emplace_back(-1.0 + 0.2 * i, 0.5, 8.0 + 0.5 * i);
+    check_fails(testing::MakePair(cam, T, line, NoiseModel(), &rng), "collinear");
+    Eigen::Isometry3d Ts = Eigen::Isometry3d::Identity();
+    Ts.translation() = Eigen::Vector3d(0, 0, 1);
+    auto far = testing::MakePair(cam, Ts, testing::RandomPointsInView(cam, 100, 990, 1010, &rng),
+                                 NoiseModel{PixelNoise::kGaussian, 0.5}, &rng, false);
+    check_fails(far, "1 km");
+    auto s = testing::MakePair(cam, T, testing::RandomPointsInView(cam, 20, 5, 10, &rng),
+                               NoiseModel(), &rng);
+    s.prev[3].covariance(0, 0) = std::numeric_limits<double>::quiet_NaN();
+    check_fails(s, "NaN covariance");
+  }
+}
+
+// Mean NEES over many frames of the KITTI-like synthetic fixture (0.5 px
+// Gaussian pixel noise, points 3-30 m). Band: chi-square with 6N dof over N.
+double MeanNees(MotionSolver& solver, int frames, std::mt19937* rng, double* mean_rot_err) {
+  const StereoCamera cam = testing::KittiLikeCamera();
+  double nees = 0;
+  *mean_rot_err = 0;
+  for (int f = 0; f < frames; ++f) {
+    const Eigen::Isometry3d T = testing::RandomMotion(0.1, 1.5, rng);
+    auto s = testing::MakePair(cam, T, testing::RandomPointsInView(cam, 100, 3, 30, rng),
+                               NoiseModel{PixelNoise::kGaussian, 0.5}, rng);
+    MotionEstimate e = SolveWith(solver, s, cam);
+    EXPECT_TRUE(e.success) << e.failure_reason;
+    if (!e.success) return -1;
+    const Vector6d d = RightPerturbationError(e.T_prev_curr, T);
+    nees += d.dot(e.covariance.ldlt().solve(d));
+    *mean_rot_err += d.head<3>().norm();
+  }
+  *mean_rot_err /= frames;
+  return nees / frames;
+}
+
+TEST(Ml, CovarianceIsHonestNees) {
+  const int frames = 300;
+  const double lo = testing::ChiSquareQuantile(6.0 * frames, -1.959964) / frames;
+  const double hi = testing::ChiSquareQuantile(6.0 * frames, 1.959964) / frames;
+  for (const char* r : {"3d", "reprojection"}) {
+    MlOptions o;
+    o.residual = r;
+    auto solver = MakeMlSolver(o);
+    std::mt19937 rng(14);
+    double rot = 0;
+    const double nees = MeanNees(**solver, frames, &rng, &rot);
+    std::cout << "[ml] residual=" << r << " mean NEES over " << frames << " frames = " << nees
+              << " (95% band [" << lo << ", " << hi << "]), mean rotation error " << rot
+              << " rad\n";
+    RecordProperty(std::string("mean_nees_") + r, std::to_string(nees));
+    EXPECT_GT(nees, lo) << r;
+    EXPECT_LT(nees, hi) << r;
+  }
+}
+
+}  // namespace
+}  // namespace vo
