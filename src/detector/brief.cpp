@@ -1,0 +1,133 @@
+// Copyright (c) 2026 The vo authors. BSD-3-Clause.
+//
+// BRIEF (Calonder et al. 2010; Johansson 3.5.1). Our own implementation:
+// * pattern: Calonder's "G II" sampling, both points i.i.d. isotropic Gaussian
+//   around the centre with sigma = S/5, clipped to the patch; drawn from
+//   std::mt19937 with our own uniform/Box-Muller transforms so the pattern is
+//   identical on every standard library (std::normal_distribution is not);
+// * smoothing: Gaussian, sigma 2 px by default (Calonder's choice), done once
+//   per image, which makes each test robust to pixel noise;
+// * bit i = smoothed(p1_i) < smoothed(p2_i), packed LSB first into 32 bytes.
+#include "vo/descriptor/brief.h"
+
+#include <cmath>
+#include <cstring>
+#include <random>
+
+#include <opencv2/imgproc.hpp>
+
+namespace vo {
+namespace {
+
+// Uniform double in (0, 1) from two 32-bit mt19937 words (53 bits).
+double Uniform01(std::mt19937* rng) {
+  const std::uint64_t a = (*rng)() >> 5;  // 27 bits
+  const std::uint64_t b = (*rng)() >> 6;  // 26 bits
+  return (static_cast<double>(a * 67108864ULL + b) + 0.5) / 9007199254740992.0;
+}
+
+double Gaussian(std::mt19937* rng) {  // Box-Muller, one value per call
+  const double u1 = Uniform01(rng), u2 = Uniform01(rng);
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2);
+}
+
+}  // namespace
+
+StatusOr<BriefExtractor> BriefExtractor::Create(const BriefOptions& options) {
+  VO_RETURN_IF_ERROR(options.Validate());
+  BriefExtractor e;
+  e.options_ = options;
+  const int S = options.patch_size;
+  // Offsets in [-(S/2 - 1), S/2 - 1]: the patch is S x S (S even: one column
+  // short on one side, immaterial).
+  const int lim = S / 2 - 1;
+  std::mt19937 rng(static_cast<std::uint32_t>(options.seed));
+  const double sigma = S / 5.0;
+  auto draw = [&]() {
+    const int o = static_cast<int>(std::lround(Gaussian(&rng) * sigma));
+    return std::max(-lim, std::min(lim, o));
+  };
+  e.pattern_.reserve(8 * kBriefBytes);
+  while (static_cast<int>(e.pattern_.size()) < 8 * kBriefBytes) {
+    Test t{draw(), draw(), draw(), draw()};
+    if (t.du1 == t.du2 && t.dv1 == t.dv2) continue;  // a test against itself is constant
+    e.pattern_.push_back(t);
+  }
+  // The patch must fit, plus the Gaussian support is handled by Smooth() on
+  // the whole image (border replicated there), so only the test offsets count.
+  e.half_ = lim + 1;
+  return e;
+}
+
+Status BriefExtractor::Smooth(const cv::Mat& image, cv::Mat* smoothed) const {
+  if (smoothed == nullptr) return InvalidArgumentError("BriefExtractor::Smooth: out is null");
+  if (image.empty() || image.type() != CV_8UC1) {
+    return InvalidArgumentError("BriefExtractor::Smooth: expected a non-empty CV_8UC1 image");
+  }
+  try {
+    if (options_.smoothing_sigma > 0.0) {
+      const int k = 2 * static_cast<int>(std::ceil(3.0 * options_.smoothing_sigma)) + 1;
+      cv::GaussianBlur(image, *smoothed, cv::Size(k, k), options_.smoothing_sigma,
+                       options_.smoothing_sigma, cv::BORDER_REFLECT_101);
+    } else {
+      image.copyTo(*smoothed);
+    }
+  } catch (const cv::Exception& e) {
+    return InternalError(std::string("BriefExtractor::Smooth: ") + e.what());
+  }
+  return OkStatus();
+}
+
+bool BriefExtractor::DescribeSmoothed(const cv::Mat& smoothed, double u, double v,
+                                      std::uint8_t out[kBriefBytes]) const {
+  if (!std::isfinite(u) || !std::isfinite(v)) return false;
+  const long cu = std::lround(u), cv_ = std::lround(v);
+  const int lim = half_ - 1;
+  if (cu - lim < 0 || cv_ - lim < 0 || cu + lim >= smoothed.cols || cv_ + lim >= smoothed.rows) {
+    return false;  // the patch would read outside the image
+  }
+  const std::uint8_t* c = smoothed.ptr<std::uint8_t>(static_cast<int>(cv_)) + cu;
+  const std::ptrdiff_t step = static_cast<std::ptrdiff_t>(smoothed.step[0]);
+  for (int byte = 0; byte < kBriefBytes; ++byte) {
+    std::uint8_t bits = 0;
+    for (int bit = 0; bit < 8; ++bit) {
+      const Test& t = pattern_[byte * 8 + bit];
+      const std::uint8_t a = c[t.dv1 * step + t.du1];
+      const std::uint8_t b = c[t.dv2 * step + t.du2];
+      bits |= static_cast<std::uint8_t>((a < b) << bit);
+    }
+    out[byte] = bits;
+  }
+  return true;
+}
+
+Status BriefExtractor::Compute(const cv::Mat& image, std::vector<Feature2D>* features,
+                               cv::Mat* descriptors) const {
+  if (features == nullptr || descriptors == nullptr) {
+    return InvalidArgumentError("BriefExtractor::Compute: null output");
+  }
+  cv::Mat smoothed;
+  VO_RETURN_IF_ERROR(Smooth(image, &smoothed));
+  cv::Mat desc(static_cast<int>(features->size()), kBriefBytes, CV_8U);
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < features->size(); ++i) {
+    const Feature2D& f = (*features)[i];
+    if (DescribeSmoothed(smoothed, f.uv.x(), f.uv.y(), desc.ptr<std::uint8_t>(static_cast<int>(kept)))) {
+      (*features)[kept++] = f;
+    }
+  }
+  features->resize(kept);
+  *descriptors = kept > 0 ? desc.rowRange(0, static_cast<int>(kept)).clone() : cv::Mat();
+  if (kept == 0) *descriptors = cv::Mat(0, kBriefBytes, CV_8U);
+  return OkStatus();
+}
+
+int HammingDistance(const std::uint8_t* a, const std::uint8_t* b) {
+  std::uint64_t x[4], y[4];
+  std::memcpy(x, a, sizeof(x));
+  std::memcpy(y, b, sizeof(y));
+  return __builtin_popcountll(x[0] ^ y[0]) + __builtin_popcountll(x[1] ^ y[1]) +
+         __builtin_popcountll(x[2] ^ y[2]) + __builtin_popcountll(x[3] ^ y[3]);
+}
+
+}  // namespace vo

@@ -1,0 +1,213 @@
+// Copyright (c) 2026 The vo authors. BSD-3-Clause.
+//
+// Adaptive-grid FAST (Johansson 2.4 "each sub frame has its own unique
+// threshold ... adjusted so that the features are approximately equally spread
+// ... and the total number of features approximately constant", 3.4.1 FAST with
+// non-maximal suppression), plus BRIEF (3.5.1) when descriptor == "brief".
+#include "vo/detector/fast_grid.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <unordered_map>
+
+#include <opencv2/features2d.hpp>
+
+namespace vo {
+namespace internal {
+namespace {
+
+// Exact "is any retained feature closer than r" queries via a bucket grid.
+class RetainedIndex {
+ public:
+  RetainedIndex(const std::vector<Feature2D>& retained, double r) : r_(r), cell_(std::max(r, 1.0)) {
+    for (std::size_t i = 0; i < retained.size(); ++i) {
+      const Eigen::Vector2d& p = retained[i].uv;
+      if (!p.allFinite()) continue;
+      buckets_[Key(Bx(p.x()), Bx(p.y()))].push_back(p);
+    }
+  }
+  bool Near(const Eigen::Vector2d& p) const {
+    if (r_ <= 0.0 || buckets_.empty()) return false;
+    const long bx = Bx(p.x()), by = Bx(p.y());
+    for (long dy = -1; dy <= 1; ++dy) {
+      for (long dx = -1; dx <= 1; ++dx) {
+        auto it = buckets_.find(Key(bx + dx, by + dy));
+        if (it == buckets_.end()) continue;
+        for (const Eigen::Vector2d& q : it->second) {
+          if ((q - p).squaredNorm() < r_ * r_) return true;
+        }
+      }
+    }
+    return false;
+  }
+  // Number of retained features inside [x0, x1) x [y0, y1).
+  int CountIn(const std::vector<Feature2D>& retained, int x0, int x1, int y0, int y1) const {
+    int n = 0;
+    for (const Feature2D& f : retained) {
+      if (f.uv.x() >= x0 && f.uv.x() < x1 && f.uv.y() >= y0 && f.uv.y() < y1) ++n;
+    }
+    return n;
+  }
+
+ private:
+  long Bx(double x) const { return static_cast<long>(std::floor(x / cell_)); }
+  static long long Key(long x, long y) { return (static_cast<long long>(x) << 32) ^ (y & 0xffffffffLL); }
+  double r_, cell_;
+  std::unordered_map<long long, std::vector<Eigen::Vector2d>> buckets_;
+};
+
+class FastGridDetector final : public Detector, public FastGridDetectorState {
+ public:
+  FastGridDetector(const FastGridOptions& o, std::unique_ptr<BriefExtractor> brief)
+      : options_(o), brief_(std::move(brief)) {
+    Reset();
+  }
+
+  std::string name() const override { return "fast_grid"; }
+  void WriteOptions(cv::FileStorage* fs) const override { vo::WriteOptions(options_, fs); }
+  bool ProducesDescriptors() const override { return brief_ != nullptr; }
+  void Reset() override {
+    for (SideState& s : sides_) {
+      s.size = cv::Size();
+      s.thresholds.assign(options_.grid_rows * options_.grid_cols, options_.initial_threshold);
+      s.counts.clear();
+    }
+  }
+
+  double threshold(ImageSide side, int row, int col) const override {
+    const SideState& s = sides_[static_cast<int>(side)];
+    if (row < 0 || col < 0 || row >= options_.grid_rows || col >= options_.grid_cols) return 0.0;
+    return s.thresholds[row * options_.grid_cols + col];
+  }
+  const std::vector<int>& last_cell_counts(ImageSide side) const override {
+    return sides_[static_cast<int>(side)].counts;
+  }
+
+ private:
+  struct SideState {
+    cv::Size size;
+    std::vector<double> thresholds;
+    std::vector<int> counts;
+  };
+
+  int FastType() const {
+    switch (options_.fast_type) {
+      case 12: return cv::FastFeatureDetector::TYPE_7_12;
+      case 8: return cv::FastFeatureDetector::TYPE_5_8;
+      default: return cv::FastFeatureDetector::TYPE_9_16;
+    }
+  }
+
+  Status DoDetect(const std::vector<cv::Mat>& pyramid, ImageSide side,
+                  const std::vector<Feature2D>& retained, FeatureSet* out) override {
+    const cv::Mat& image = pyramid[0];
+    SideState& st = sides_[static_cast<int>(side) & 1];
+    if (st.size != image.size()) {  // new sequence geometry: restart adaptation
+      st.size = image.size();
+      st.thresholds.assign(options_.grid_rows * options_.grid_cols, options_.initial_threshold);
+    }
+    const int B = std::max(options_.border, brief_ ? brief_->border() : 0);
+    const int x_lo = B, x_hi = image.cols - B;  // valid centres: [lo, hi)
+    const int y_lo = B, y_hi = image.rows - B;
+    st.counts.assign(options_.grid_rows * options_.grid_cols, 0);
+    if (x_hi - x_lo < options_.grid_cols || y_hi - y_lo < options_.grid_rows) {
+      return OkStatus();  // image too small for the border: nothing to detect
+    }
+    const RetainedIndex index(retained, options_.min_distance);
+    std::vector<Feature2D> all;
+    std::vector<cv::KeyPoint> kps;
+    constexpr int kMargin = 4;  // FAST skips 3 px at ROI edges; +1 for the 3x3 NMS
+    for (int r = 0; r < options_.grid_rows; ++r) {
+      const int y0 = y_lo + (y_hi - y_lo) * r / options_.grid_rows;
+      const int y1 = y_lo + (y_hi - y_lo) * (r + 1) / options_.grid_rows;
+      for (int c = 0; c < options_.grid_cols; ++c) {
+        const int x0 = x_lo + (x_hi - x_lo) * c / options_.grid_cols;
+        const int x1 = x_lo + (x_hi - x_lo) * (c + 1) / options_.grid_cols;
+        const int cell = r * options_.grid_cols + c;
+        const cv::Rect roi = cv::Rect(x0 - kMargin, y0 - kMargin, x1 - x0 + 2 * kMargin,
+                                      y1 - y0 + 2 * kMargin) &
+                             cv::Rect(0, 0, image.cols, image.rows);
+        const int thr = static_cast<int>(std::lround(st.thresholds[cell]));
+        kps.clear();
+        try {
+          cv::FAST(image(roi), kps, thr, options_.nonmax_suppression,
+                   static_cast<cv::FastFeatureDetector::DetectorType>(FastType()));
+        } catch (const cv::Exception& e) {
+          return InternalError(std::string("fast_grid: cv::FAST failed: ") + e.what());
+        }
+        // Keep detections whose centre lies in this sub-frame (the margin only
+        // lets FAST and its NMS see across cell edges).
+        std::vector<Feature2D> cell_feats;
+        for (const cv::KeyPoint& kp : kps) {
+          const double u = kp.pt.x + roi.x, v = kp.pt.y + roi.y;
+          if (u < x0 || u >= x1 || v < y0 || v >= y1) continue;
+          Feature2D f;
+          f.uv = Eigen::Vector2d(u, v);
+          f.score = kp.response;
+          cell_feats.push_back(f);
+        }
+        const int n = static_cast<int>(cell_feats.size());
+        st.counts[cell] = n;
+        // Threshold adaptation toward the target (Johansson 2.4): raw FAST
+        // count, independent of retention, so it tracks the image contrast.
+        const double target = options_.target_per_cell;
+        double& t = st.thresholds[cell];
+        if (n > target * (1.0 + options_.adapt_tolerance)) {
+          t *= options_.adapt_factor;
+        } else if (n < target * (1.0 - options_.adapt_tolerance)) {
+          t /= options_.adapt_factor;
+        }
+        t = std::min<double>(options_.max_threshold, std::max<double>(options_.min_threshold, t));
+
+        std::stable_sort(cell_feats.begin(), cell_feats.end(),
+                         [](const Feature2D& a, const Feature2D& b) { return a.score > b.score; });
+        // Retained features use up the cell's quota (Doc 6.5 p.9: detect only
+        // where tracks are missing).
+        const int quota =
+            options_.max_per_cell -
+            (retained.empty() ? 0 : index.CountIn(retained, x0, x1, y0, y1));
+        int taken = 0;
+        for (const Feature2D& f : cell_feats) {
+          if (taken >= quota) break;
+          if (index.Near(f.uv)) continue;
+          all.push_back(f);
+          ++taken;
+        }
+      }
+    }
+    std::stable_sort(all.begin(), all.end(),
+                     [](const Feature2D& a, const Feature2D& b) { return a.score > b.score; });
+    if (static_cast<int>(all.size()) > options_.max_features) all.resize(options_.max_features);
+    out->features = std::move(all);
+    if (brief_) {
+      VO_RETURN_IF_ERROR(brief_->Compute(image, &out->features, &out->descriptors));
+    }
+    return OkStatus();
+  }
+
+  FastGridOptions options_;
+  std::unique_ptr<BriefExtractor> brief_;
+  std::array<SideState, 2> sides_;
+};
+
+}  // namespace
+}  // namespace internal
+
+StatusOr<std::unique_ptr<Detector>> MakeFastGridDetector(const FastGridOptions& options) {
+  VO_RETURN_IF_ERROR(options.Validate());
+  std::unique_ptr<BriefExtractor> brief;
+  if (options.descriptor == "brief") {
+    BriefOptions b;
+    b.patch_size = options.brief_patch_size;
+    b.smoothing_sigma = options.brief_sigma;
+    b.seed = options.brief_seed;
+    StatusOr<BriefExtractor> e = BriefExtractor::Create(b);
+    if (!e.ok()) return e.status();
+    brief = std::make_unique<BriefExtractor>(std::move(e).value());
+  }
+  return std::unique_ptr<Detector>(
+      std::make_unique<internal::FastGridDetector>(options, std::move(brief)));
+}
+
+}  // namespace vo
