@@ -1,0 +1,305 @@
+// Copyright (c) 2026 The vo authors. BSD-3-Clause.
+#include "vo/eval/metrics.h"
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <sstream>
+
+#include <Eigen/SVD>
+
+#include "vo/geometry/so3.h"
+
+namespace vo {
+namespace eval {
+namespace {
+constexpr double kRadToDeg = 180.0 / M_PI;
+const double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+double Rmse(const std::vector<double>& v) {
+  if (v.empty()) return kNaN;
+  double s = 0;
+  for (double x : v) s += x * x;
+  return std::sqrt(s / v.size());
+}
+}  // namespace
+
+std::vector<double> AutoSegmentLengths(double path) {
+  if (path >= 800.0) return {100, 200, 300, 400, 500, 600, 700, 800};
+  const std::vector<double> candidates = {0.1, 0.2, 0.5, 1,   2,   5,   10,  20,  30, 40,
+                                          50,  100, 200, 300, 400, 500, 600, 700};
+  std::vector<double> fit;
+  for (double c : candidates) {
+    if (c <= 0.9 * path) fit.push_back(c);
+  }
+  if (fit.size() > 6) fit.erase(fit.begin(), fit.end() - 6);
+  return fit;
+}
+
+std::vector<double> CumulativeDistance(const std::vector<Eigen::Isometry3d>& poses) {
+  std::vector<double> d(poses.size(), 0.0);
+  for (std::size_t i = 1; i < poses.size(); ++i) {
+    d[i] = d[i - 1] + (poses[i].translation() - poses[i - 1].translation()).norm();
+  }
+  return d;
+}
+
+Eigen::Isometry3d AlignSE3(const std::vector<Eigen::Vector3d>& est,
+                           const std::vector<Eigen::Vector3d>& gt) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  const std::size_t n = std::min(est.size(), gt.size());
+  if (n == 0) return T;
+  Eigen::Vector3d me = Eigen::Vector3d::Zero(), mg = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < n; ++i) {
+    me += est[i];
+    mg += gt[i];
+  }
+  me /= n;
+  mg /= n;
+  // Umeyama (1991): H = sum (gt - mg)(est - me)^T, R = U S V^T.
+  Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+  for (std::size_t i = 0; i < n; ++i) H += (gt[i] - mg) * (est[i] - me).transpose();
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d S = Eigen::Matrix3d::Identity();
+  if ((svd.matrixU() * svd.matrixV().transpose()).determinant() < 0) S(2, 2) = -1;
+  const Eigen::Matrix3d R = svd.matrixU() * S * svd.matrixV().transpose();
+  T.linear() = R;
+  T.translation() = mg - R * me;
+  return T;
+}
+
+StatusOr<Evaluation> Evaluate(const std::vector<Eigen::Isometry3d>& gt,
+                              const std::vector<Eigen::Isometry3d>& est,
+                              const EvalOptions& options) {
+  VO_RETURN_IF_ERROR(options.Validate().WithContext("EvalOptions"));
+  if (gt.size() != est.size()) {
+    return InvalidArgumentError("ground truth has " + std::to_string(gt.size()) +
+                                " poses, estimate " + std::to_string(est.size()));
+  }
+  if (gt.size() < 2) return InvalidArgumentError("need at least 2 poses to evaluate");
+  for (std::size_t i = 0; i < gt.size(); ++i) {
+    if (!gt[i].matrix().allFinite()) {
+      return InvalidArgumentError("ground truth pose " + std::to_string(i) + " is not finite");
+    }
+    if (!est[i].matrix().allFinite()) {
+      return InvalidArgumentError("estimated pose " + std::to_string(i) + " is not finite");
+    }
+  }
+  Evaluation e;
+  const int n = static_cast<int>(gt.size());
+  e.frames = n;
+  const std::vector<double> dist = CumulativeDistance(gt);
+  e.path_m = dist.back();
+
+  // KITTI segments.
+  const std::vector<double> lengths =
+      options.segment_lengths_m.empty() ? AutoSegmentLengths(e.path_m) : options.segment_lengths_m;
+  double t_sum = 0, r_sum = 0;
+  for (double L : lengths) {
+    double tl = 0, rl = 0;
+    int count = 0;
+    for (int first = 0; first < n; first += options.start_step) {
+      int last = -1;
+      for (int j = first + 1; j < n; ++j) {
+        if (dist[j] - dist[first] >= L) {
+          last = j;
+          break;
+        }
+      }
+      if (last < 0) break;  // later starts reach even less far
+      const Eigen::Isometry3d d_gt = gt[first].inverse() * gt[last];
+      const Eigen::Isometry3d d_est = est[first].inverse() * est[last];
+      const Eigen::Isometry3d E = d_est.inverse() * d_gt;
+      const double norm = options.normalize == "actual" ? dist[last] - dist[first] : L;
+      SegmentError s;
+      s.first = first;
+      s.last = last;
+      s.length_m = L;
+      s.t_err = E.translation().norm() / norm;
+      s.r_err = RotationAngle(E.linear()) / norm;
+      e.segments.push_back(s);
+      tl += s.t_err;
+      rl += s.r_err;
+      ++count;
+    }
+    if (count > 0) {
+      e.segment_lengths_m.push_back(L);
+      e.t_err_pct_by_length.push_back(100.0 * tl / count);
+      e.r_err_deg_per_m_by_length.push_back(kRadToDeg * rl / count);
+      t_sum += tl;
+      r_sum += rl;
+    }
+  }
+  e.num_segments = static_cast<int>(e.segments.size());
+  e.t_err_pct = e.num_segments ? 100.0 * t_sum / e.num_segments : kNaN;
+  e.r_err_deg_per_m = e.num_segments ? kRadToDeg * r_sum / e.num_segments : kNaN;
+
+  // ATE.
+  std::vector<Eigen::Vector3d> pg, pe;
+  std::vector<double> raw, aligned;
+  for (int i = 0; i < n; ++i) {
+    pg.push_back(gt[i].translation());
+    pe.push_back(est[i].translation());
+    raw.push_back((pg.back() - pe.back()).norm());
+  }
+  e.T_gt_est = AlignSE3(pe, pg);
+  for (int i = 0; i < n; ++i) aligned.push_back((e.T_gt_est * pe[i] - pg[i]).norm());
+  e.ate_rmse_m = Rmse(raw);
+  e.ate_rmse_aligned_m = Rmse(aligned);
+
+  // RPE per frame.
+  for (int i = 0; i + 1 < n; ++i) {
+    const Eigen::Isometry3d E =
+        (gt[i].inverse() * gt[i + 1]).inverse() * (est[i].inverse() * est[i + 1]);
+    e.rpe_t_m.push_back(E.translation().norm());
+    e.rpe_r_deg.push_back(kRadToDeg * RotationAngle(E.linear()));
+  }
+  e.rpe_t_rmse_m = Rmse(e.rpe_t_m);
+  e.rpe_r_rmse_deg = Rmse(e.rpe_r_deg);
+
+  // Johansson eq. 4.1.
+  const Eigen::Vector3d diff = (gt.back().translation() - est.back().translation()).cwiseAbs();
+  if (e.path_m > 1e-12) {
+    e.endpoint_err_pct_xyz = 100.0 * diff / e.path_m;
+    e.endpoint_err_pct = 100.0 * diff.norm() / e.path_m;
+  } else {
+    e.endpoint_err_pct_xyz.setConstant(kNaN);
+    e.endpoint_err_pct = kNaN;
+  }
+  return e;
+}
+
+namespace {
+std::string J(double v) {
+  if (!std::isfinite(v)) return "null";
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "%.9g", v);
+  return buf;
+}
+std::string JArr(const std::vector<double>& v) {
+  std::string s = "[";
+  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + J(v[i]);
+  return s + "]";
+}
+}  // namespace
+
+std::string EvaluationToJson(const Evaluation& e) {
+  std::ostringstream o;
+  o << "{\"frames\": " << e.frames << ", \"path_m\": " << J(e.path_m)
+    << ", \"segment_lengths_m\": " << JArr(e.segment_lengths_m)
+    << ", \"num_segments\": " << e.num_segments << ", \"t_err_pct\": " << J(e.t_err_pct)
+    << ", \"r_err_deg_per_m\": " << J(e.r_err_deg_per_m)
+    << ", \"t_err_pct_by_length\": " << JArr(e.t_err_pct_by_length)
+    << ", \"r_err_deg_per_m_by_length\": " << JArr(e.r_err_deg_per_m_by_length)
+    << ", \"ate_rmse_m\": " << J(e.ate_rmse_m)
+    << ", \"ate_rmse_aligned_m\": " << J(e.ate_rmse_aligned_m)
+    << ", \"rpe_t_rmse_m\": " << J(e.rpe_t_rmse_m)
+    << ", \"rpe_r_rmse_deg\": " << J(e.rpe_r_rmse_deg)
+    << ", \"endpoint_err_pct\": " << J(e.endpoint_err_pct) << ", \"endpoint_err_pct_xyz\": "
+    << JArr({e.endpoint_err_pct_xyz.x(), e.endpoint_err_pct_xyz.y(), e.endpoint_err_pct_xyz.z()})
+    << "}";
+  return o.str();
+}
+
+std::string EvaluationSummary(const Evaluation& e) {
+  std::ostringstream o;
+  char buf[256];
+  std::snprintf(buf, sizeof(buf), "frames            %d\npath              %.3f m\n", e.frames,
+                e.path_m);
+  o << buf;
+  o << "segment lengths   ";
+  for (double l : e.segment_lengths_m) o << l << " ";
+  o << "m (" << e.num_segments << " segments)\n";
+  std::snprintf(buf, sizeof(buf),
+                "t_err             %.4f %%\nr_err             %.6f deg/m\n"
+                "ATE RMSE          %.4f m (SE(3)-aligned %.4f m)\n"
+                "RPE RMSE          %.5f m, %.5f deg per frame\n"
+                "endpoint (eq4.1)  %.4f %% (x %.4f, y %.4f, z %.4f %%)\n",
+                e.t_err_pct, e.r_err_deg_per_m, e.ate_rmse_m, e.ate_rmse_aligned_m,
+                e.rpe_t_rmse_m, e.rpe_r_rmse_deg, e.endpoint_err_pct, e.endpoint_err_pct_xyz.x(),
+                e.endpoint_err_pct_xyz.y(), e.endpoint_err_pct_xyz.z());
+  o << buf;
+  for (std::size_t i = 0; i < e.segment_lengths_m.size(); ++i) {
+    std::snprintf(buf, sizeof(buf), "  L = %6g m: t_err %.4f %%, r_err %.6f deg/m\n",
+                  e.segment_lengths_m[i], e.t_err_pct_by_length[i],
+                  e.r_err_deg_per_m_by_length[i]);
+    o << buf;
+  }
+  return o.str();
+}
+
+double ChiSquareQuantile(double p, double k) {
+  // Wilson & Hilferty (1931): (X/k)^(1/3) ~ N(1 - 2/(9k), 2/(9k)).
+  // Standard normal quantile by Acklam's rational approximation.
+  auto norm_quantile = [](double q) {
+    static const double a[] = {-3.969683028665376e+01, 2.209460984245205e+02,
+                               -2.759285104469687e+02, 1.383577518672690e+02,
+                               -3.066479806614716e+01, 2.506628277459239e+00};
+    static const double b[] = {-5.447609879822406e+01, 1.615858368580409e+02,
+                               -1.556989798598866e+02, 6.680131188771972e+01,
+                               -1.328068155288572e+01};
+    static const double c[] = {-7.784894002430293e-03, -3.223964580411365e-01,
+                               -2.400758277161838e+00, -2.549732539343734e+00,
+                               4.374664141464968e+00,  2.938163982698783e+00};
+    static const double d[] = {7.784695709041462e-03, 3.224671290700398e-01,
+                               2.445134137142996e+00, 3.754408661907416e+00};
+    const double lo = 0.02425;
+    if (q < lo) {
+      const double t = std::sqrt(-2 * std::log(q));
+      return (((((c[0] * t + c[1]) * t + c[2]) * t + c[3]) * t + c[4]) * t + c[5]) /
+             ((((d[0] * t + d[1]) * t + d[2]) * t + d[3]) * t + 1);
+    }
+    if (q > 1 - lo) {
+      const double t = std::sqrt(-2 * std::log(1 - q));
+      return -(((((c[0] * t + c[1]) * t + c[2]) * t + c[3]) * t + c[4]) * t + c[5]) /
+             ((((d[0] * t + d[1]) * t + d[2]) * t + d[3]) * t + 1);
+    }
+    const double t = q - 0.5, r = t * t;
+    return (((((a[0] * r + a[1]) * r + a[2]) * r + a[3]) * r + a[4]) * r + a[5]) * t /
+           (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1);
+  };
+  if (!(p > 0 && p < 1) || !(k > 0)) return kNaN;
+  const double z = norm_quantile(p);
+  const double h = 2.0 / (9.0 * k);
+  const double c = 1.0 - h + z * std::sqrt(h);
+  return k * c * c * c;
+}
+
+StatusOr<NeesResult> AverageNees(const std::vector<Eigen::Isometry3d>& est,
+                                 const std::vector<Eigen::Isometry3d>& truth,
+                                 const std::vector<Matrix6d>& cov) {
+  if (est.size() != truth.size() || est.size() != cov.size()) {
+    return InvalidArgumentError("NEES: " + std::to_string(est.size()) + " estimates, " +
+                                std::to_string(truth.size()) + " true motions, " +
+                                std::to_string(cov.size()) + " covariances");
+  }
+  if (est.empty()) return InvalidArgumentError("NEES: no frames");
+  NeesResult r;
+  r.frames = static_cast<int>(est.size());
+  double sum = 0;
+  for (std::size_t i = 0; i < est.size(); ++i) {
+    const Matrix6d& S = cov[i];
+    if (!S.allFinite() || (S - S.transpose()).norm() > 1e-9 * std::max(1.0, S.norm())) {
+      return InvalidArgumentError("NEES: covariance of frame " + std::to_string(i) +
+                                  " is not finite and symmetric");
+    }
+    Eigen::LLT<Matrix6d> llt(S);
+    if (llt.info() != Eigen::Success) {
+      return InvalidArgumentError("NEES: covariance of frame " + std::to_string(i) +
+                                  " is not positive definite");
+    }
+    const Vector6d d = RightPerturbationError(est[i], truth[i]);
+    const double nees = d.dot(llt.solve(d));
+    r.per_frame.push_back(nees);
+    sum += nees;
+  }
+  r.mean_nees = sum / r.frames;
+  const double k = 6.0 * r.frames;
+  r.lower95 = ChiSquareQuantile(0.025, k) / r.frames;
+  r.upper95 = ChiSquareQuantile(0.975, k) / r.frames;
+  r.consistent = r.mean_nees >= r.lower95 && r.mean_nees <= r.upper95;
+  return r;
+}
+
+}  // namespace eval
+}  // namespace vo

@@ -1,0 +1,198 @@
+// Copyright (c) 2026 The vo authors. BSD-3-Clause.
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+#include "sim/rng.h"
+#include "vo/sim/trajectories.h"
+#include "vo/sim/world.h"
+
+namespace vo {
+namespace sim {
+namespace {
+
+Quad MakeQuad(const Eigen::Vector3d& o, const Eigen::Vector3d& u, const Eigen::Vector3d& v,
+              double w, double h, int tex, double tpm, const Eigen::Vector2d& off,
+              double albedo = 1.0) {
+  Quad q;
+  q.origin = o;
+  q.axis_u = u;
+  q.axis_v = v;
+  q.width = w;
+  q.height = h;
+  q.texture = tex;
+  q.texels_per_m = tpm;
+  q.texture_offset = off;
+  q.albedo = albedo;
+  return q;
+}
+
+}  // namespace
+
+World MakeRoomWorld(std::uint64_t seed) {
+  World w(seed, 6, 1024);
+  internal::Rng rng(seed + 17);
+  const Eigen::Vector3d X = Eigen::Vector3d::UnitX(), Z = Eigen::Vector3d::UnitZ(), UP(0, -1, 0);
+  const double x0 = -4, x1 = 4, floor_y = 1.2, ceil_y = -1.8, z0 = -5, z1 = 6;
+  const double tpm = 250;  // ~1 texel per pixel at 2 m for fx = 500
+  auto off = [&] { return Eigen::Vector2d(rng.Uniform(0, 1024), rng.Uniform(0, 1024)); };
+  w.AddQuad(MakeQuad({x0, floor_y, z0}, X, Z, x1 - x0, z1 - z0, 0, tpm, off(), 0.9));     // floor
+  w.AddQuad(MakeQuad({x0, ceil_y, z0}, X, Z, x1 - x0, z1 - z0, 1, tpm, off(), 1.1));      // ceiling
+  w.AddQuad(MakeQuad({x0, floor_y, z1}, X, UP, x1 - x0, floor_y - ceil_y, 2, tpm, off())); // front
+  w.AddQuad(MakeQuad({x0, floor_y, z0}, X, UP, x1 - x0, floor_y - ceil_y, 3, tpm, off())); // back
+  w.AddQuad(MakeQuad({x0, floor_y, z0}, Z, UP, z1 - z0, floor_y - ceil_y, 4, tpm, off())); // left
+  w.AddQuad(MakeQuad({x1, floor_y, z0}, Z, UP, z1 - z0, floor_y - ceil_y, 5, tpm, off())); // right
+  // Boxes at several depths, clear of the camera paths (|x| < 1, z < 1.2).
+  w.AddBox(-1.6, 3.0, floor_y, 0.8, 1.0, 0.8, 0.2, 3, tpm);
+  w.AddBox(1.5, 4.0, floor_y, 1.0, 1.6, 0.6, 0.3, 4, tpm);
+  w.AddBox(0.2, 5.0, floor_y, 1.2, 0.7, 0.6, -0.1, 5, tpm);
+  w.AddBox(-2.6, 1.6, floor_y, 0.6, 1.4, 0.6, 0.5, 2, tpm);
+  w.AddBox(2.8, 2.2, floor_y, 0.7, 2.0, 0.7, -0.4, 1, tpm);
+  w.AddBox(-0.5, 2.4, floor_y, 0.5, 0.5, 0.5, 0.7, 0, tpm);
+  w.AddBox(3.0, -2.0, floor_y, 1.0, 1.2, 1.0, 0.1, 2, tpm);
+  w.AddBox(-3.0, -3.0, floor_y, 0.8, 0.9, 1.2, 0.0, 5, tpm);
+  return w;
+}
+
+World MakeStreetWorld(const std::vector<Eigen::Isometry3d>& path, std::uint64_t seed) {
+  World w(seed, 6, 1024);
+  internal::Rng rng(seed + 29);
+  const double ground_y = 1.65;  // KITTI camera height
+  const Eigen::Vector3d UP(0, -1, 0);
+  // Horizontal polyline of the path, extended 20 m before and 80 m after.
+  std::vector<Eigen::Vector2d> pts;  // (x, z)
+  auto fwd2 = [](const Eigen::Isometry3d& T) {
+    Eigen::Vector2d f(T.linear()(0, 2), T.linear()(2, 2));
+    return f.norm() > 1e-9 ? Eigen::Vector2d(f.normalized()) : Eigen::Vector2d(0, 1);
+  };
+  if (path.empty()) {
+    pts = {{0, -20}, {0, 80}};
+  } else {
+    const Eigen::Vector2d p0(path.front().translation().x(), path.front().translation().z());
+    const Eigen::Vector2d f0 = fwd2(path.front());
+    for (int k = 20; k > 0; k -= 2) pts.push_back(p0 - k * f0);
+    for (const auto& T : path) {
+      const Eigen::Vector2d p(T.translation().x(), T.translation().z());
+      if (pts.empty() || (p - pts.back()).norm() > 0.5) pts.push_back(p);
+    }
+    const Eigen::Vector2d pe(path.back().translation().x(), path.back().translation().z());
+    const Eigen::Vector2d fe = fwd2(path.back());
+    for (int k = 2; k <= 80; k += 2) pts.push_back(pe + k * fe);
+  }
+  // Arc-length parametrisation.
+  std::vector<double> arc(pts.size(), 0.0);
+  for (std::size_t i = 1; i < pts.size(); ++i) arc[i] = arc[i - 1] + (pts[i] - pts[i - 1]).norm();
+  auto at = [&](double s, Eigen::Vector2d* p, Eigen::Vector2d* tangent) {
+    s = std::clamp(s, 0.0, arc.back());
+    std::size_t i = std::upper_bound(arc.begin(), arc.end(), s) - arc.begin();
+    i = std::clamp<std::size_t>(i, 1, pts.size() - 1);
+    const double seg = std::max(1e-9, arc[i] - arc[i - 1]);
+    const double f = (s - arc[i - 1]) / seg;
+    *p = pts[i - 1] + f * (pts[i] - pts[i - 1]);
+    *tangent = (pts[i] - pts[i - 1]).normalized();
+  };
+  auto lateral = [](const Eigen::Vector2d& t) { return Eigen::Vector2d(t.y(), -t.x()); };  // camera +x
+  auto to3 = [&](const Eigen::Vector2d& p, double y) { return Eigen::Vector3d(p.x(), y, p.y()); };
+
+  const double facade_tpm = 60, ground_tpm = 80, box_tpm = 120;
+  // Facades: buildings of 8-20 m along the path on both sides.
+  for (int side = -1; side <= 1; side += 2) {
+    double s = 0.0;
+    double prev_off = -1, prev_h = 0;
+    while (s < arc.back()) {
+      const double len = rng.Uniform(8, 20);
+      const double s1 = std::min(arc.back(), s + len);
+      const double off = rng.Uniform(6.0, 10.0);
+      const double h = rng.Uniform(6.0, 18.0);
+      const int tex = rng.UniformInt(4);  // textures 0-3 for facades
+      Eigen::Vector2d pa, ta, pb, tb;
+      at(s, &pa, &ta);
+      at(s1, &pb, &tb);
+      const Eigen::Vector2d a = pa + side * off * lateral(ta);
+      const Eigen::Vector2d b = pb + side * off * lateral(tb);
+      const double wlen = (b - a).norm();
+      if (wlen > 0.5) {
+        const Eigen::Vector2d u = (b - a) / wlen;
+        w.AddQuad(MakeQuad(to3(a, ground_y), Eigen::Vector3d(u.x(), 0, u.y()), UP, wlen + 0.3, h,
+                           tex, facade_tpm, {rng.Uniform(0, 1024), rng.Uniform(0, 1024)},
+                           rng.Uniform(0.8, 1.2)));
+      }
+      if (prev_off > 0) {
+        // Side wall joining the previous building's end to this one's start.
+        const Eigen::Vector2d c0 = pa + side * prev_off * lateral(ta);
+        const Eigen::Vector2d c1 = pa + side * off * lateral(ta);
+        const double d = (c1 - c0).norm();
+        if (d > 0.05) {
+          const Eigen::Vector2d u = (c1 - c0) / d;
+          const double hh = off < prev_off ? h : prev_h;
+          w.AddQuad(MakeQuad(to3(c0, ground_y), Eigen::Vector3d(u.x(), 0, u.y()), UP, d, hh, tex,
+                             facade_tpm, {rng.Uniform(0, 1024), rng.Uniform(0, 1024)}, 0.75));
+        }
+      }
+      prev_off = off;
+      prev_h = h;
+      s = s1;
+    }
+  }
+  // Ground: world-aligned 16 m tiles within 26 m of the path; the texture
+  // coordinates are world x, z, so the texture is continuous across tiles.
+  const double tile = 16.0;
+  std::set<std::pair<int, int>> tiles;
+  for (double s = 0; s <= arc.back(); s += 4.0) {
+    Eigen::Vector2d p, t;
+    at(s, &p, &t);
+    for (int ix = static_cast<int>(std::floor((p.x() - 26) / tile));
+         ix <= static_cast<int>(std::floor((p.x() + 26) / tile)); ++ix) {
+      for (int iz = static_cast<int>(std::floor((p.y() - 26) / tile));
+           iz <= static_cast<int>(std::floor((p.y() + 26) / tile)); ++iz) {
+        tiles.insert({ix, iz});
+      }
+    }
+  }
+  for (const auto& [ix, iz] : tiles) {
+    w.AddQuad(MakeQuad({ix * tile, ground_y, iz * tile}, Eigen::Vector3d::UnitX(),
+                       Eigen::Vector3d::UnitZ(), tile, tile, 4, ground_tpm,
+                       {ix * tile * ground_tpm, iz * tile * ground_tpm}, 0.8));
+  }
+  // Parked boxes ("cars") 3.2-4.2 m from the path centre.
+  for (double s = 10; s < arc.back(); s += rng.Uniform(12, 30)) {
+    Eigen::Vector2d p, t;
+    at(s, &p, &t);
+    const int side = rng.Uniform() < 0.5 ? -1 : 1;
+    const Eigen::Vector2d c = p + side * rng.Uniform(3.2, 4.2) * lateral(t);
+    const double yaw = std::atan2(t.x(), t.y());
+    w.AddBox(c.x(), c.y(), ground_y, 1.8, rng.Uniform(1.3, 1.7), 4.2, yaw, 5, box_tpm);
+  }
+  return w;
+}
+
+std::vector<std::string> ScenarioNames() {
+  return {"still", "rotate90", "forward", "sideways", "free", "johansson6", "drive"};
+}
+
+StatusOr<Scenario> MakeScenario(const std::string& name, int frames, std::uint64_t seed) {
+  Scenario sc;
+  sc.name = name;
+  VO_ASSIGN_OR_RETURN(sc.T_world_cam, MakeTrajectory(name, frames, seed));
+  if (name == "drive") {
+    sc.camera = KittiLikeCamera();
+    sc.world = std::make_shared<World>(MakeStreetWorld(sc.T_world_cam, seed));
+  } else {
+    sc.camera = DefaultTestCamera();
+    sc.world = std::make_shared<World>(MakeRoomWorld(seed));
+  }
+  sc.frame_interval_s = 0.1;
+  return sc;
+}
+
+std::vector<int> KeptFrames(int n, double p, std::uint64_t seed) {
+  internal::Rng rng(seed * 7 + 3);
+  std::vector<int> kept;
+  for (int i = 0; i < n; ++i) {
+    if (i == 0 || rng.Uniform() >= p) kept.push_back(i);
+  }
+  return kept;
+}
+
+}  // namespace sim
+}  // namespace vo
