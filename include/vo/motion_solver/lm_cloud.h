@@ -1,0 +1,103 @@
+// Copyright (c) 2026 The vo authors. BSD-3-Clause.
+//
+// "lm_cloud": Johansson's point-cloud fit (thesis 3.9): Levenberg-Marquardt on
+// the motion between the previous and the current 3-D point clouds,
+// parameterised by the Euler angles (phi, theta, psi) of eq. 3.20 and a
+// translation t.
+//
+// Direction (consistent with T_prev_curr = [R t; 0 1], eq. 3.21):
+//   residual "3d":           r_i = P_prev,i - (R P_curr,i + t)       (3 per point)
+//   residual "reprojection": r_i = pi(R P_curr,i + t) - z_prev,i     (uL vL uR vR)
+// so the estimate maps current points into the previous frame and the
+// trajectory accumulates as M_current = M_previous M_update (eq. 3.22), i.e.
+// T_world_curr = T_world_prev T_prev_curr.
+//
+// Eq. 3.20 (as printed, each factor a "passive" rotation):
+//   R = Mz(psi) My(theta) Mx(phi),
+//   Mz = [c s 0; -s c 0; 0 0 1], My = [c 0 -s; 0 1 0; s 0 c], Mx = [1 0 0; 0 c s; 0 -s c].
+//
+// Covariance: s^2 (J^T J)^-1 from the final (whitened) Jacobian over the free
+// parameters, s^2 = cost / (m - k) the residual variance (m residuals, k free
+// parameters), mapped from (Euler, t) to the types.h right perturbation. This
+// is the classical least-squares covariance; it assumes the residuals are
+// independent and equally (or correctly) weighted, which 3-D residuals of
+// stereo points are not, so it is an approximation (docs/motion.md).
+// With a fixed part (modes "translation"/"rotation") the fixed block is taken
+// from problem.prior when it is valid; without a prior the fixed part is
+// "unknown" and covariance_valid is false. covariance_valid is also false for
+// a zero-residual fit (s^2 = 0).
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "vo/config.h"
+#include "vo/motion_solver.h"
+#include "vo/status.h"
+
+namespace vo {
+
+struct LmCloudOptions {
+  /// "rotation_translation" (6 parameters), "translation" (rotation fixed to
+  /// the prior's rotation when problem.prior is valid, else identity) or
+  /// "rotation" (translation fixed to the prior's, else 0). Thesis 3.9/4.3.
+  std::string mode = "rotation_translation";
+  /// "none" (Johansson's unweighted fit) or "expected_error": 3-D residuals
+  /// weighted by 1 / (eps_prev^2 + eps_curr^2) with eps the expected depth error
+  /// of eq. 4.2 / eq. 3.9, eps = Z^2 / (f b) * sigma_disparity, sigma_disparity^2
+  /// = var(uL) + var(uR) from the pixel covariances; reprojection residuals
+  /// whitened by the 2x2 pixel covariances.
+  std::string weighting = "none";
+  /// "3d" or "reprojection" (see above).
+  std::string residual = "3d";
+  int max_iterations = 100;        ///< LM iterations, >= 1
+  double initial_lambda = 1e-3;    ///< LM damping start (relative to diag), > 0
+  /// Converged when the parameter step is below this (rad / m, relative to
+  /// 1 + |p|). > 0.
+  double step_tolerance = 1e-12;
+  int min_points = 3;              ///< >= 1 (translation mode needs 1, others 3)
+  /// Fail when the covariance (when valid) gives a rotation / translation
+  /// standard deviation above these (rad / m): motion not observable, e.g. all
+  /// points at 1 km. 0 disables. >= 0.
+  double max_rotation_sigma = 0.1;
+  double max_translation_sigma = 1.0;
+
+  template <class V>
+  void ForEachField(V& v) {
+    v("mode", mode);
+    v("weighting", weighting);
+    v("residual", residual);
+    v("max_iterations", max_iterations);
+    v("initial_lambda", initial_lambda);
+    v("step_tolerance", step_tolerance);
+    v("min_points", min_points);
+    v("max_rotation_sigma", max_rotation_sigma);
+    v("max_translation_sigma", max_translation_sigma);
+  }
+  Status Validate() const {
+    VO_VALIDATE(mode == "rotation_translation" || mode == "translation" || mode == "rotation",
+                "mode", mode);
+    VO_VALIDATE(weighting == "none" || weighting == "expected_error", "weighting", weighting);
+    VO_VALIDATE(residual == "3d" || residual == "reprojection", "residual", residual);
+    VO_VALIDATE(max_iterations >= 1, "max_iterations", max_iterations);
+    VO_VALIDATE(initial_lambda > 0.0, "initial_lambda", initial_lambda);
+    VO_VALIDATE(step_tolerance > 0.0, "step_tolerance", step_tolerance);
+    VO_VALIDATE(min_points >= 1, "min_points", min_points);
+    VO_VALIDATE(max_rotation_sigma >= 0.0, "max_rotation_sigma", max_rotation_sigma);
+    VO_VALIDATE(max_translation_sigma >= 0.0, "max_translation_sigma", max_translation_sigma);
+    return OkStatus();
+  }
+};
+
+/// Registry name "lm_cloud".
+StatusOr<std::unique_ptr<MotionSolver>> MakeLmCloudSolver(const LmCloudOptions& options = {});
+
+/// Johansson eq. 3.20: R(phi, theta, psi) = Mz(psi) My(theta) Mx(phi).
+Eigen::Matrix3d EulerRotation(const Eigen::Vector3d& phi_theta_psi);
+/// Inverse of EulerRotation (theta in [-pi/2, pi/2]); exact away from
+/// |theta| = pi/2.
+Eigen::Vector3d EulerAngles(const Eigen::Matrix3d& R);
+
+}  // namespace vo

@@ -1,0 +1,179 @@
+// vo-test-libs: vo_core vo_geometry_so3 vo_motion_solver_schonemann vo_motion_solver_lm_cloud
+// Copyright (c) 2026 The vo authors. BSD-3-Clause.
+#include "vo/motion_solver/lm_cloud.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <iostream>
+#include <limits>
+#include <random>
+
+#include "vo/geometry/so3.h"
+#include "vo/testing/motion_fixtures.h"
+
+namespace vo {
+namespace {
+
+using testing::NoiseModel;
+using testing::PixelNoise;
+
+MotionEstimate SolveWith(MotionSolver& solver, const testing::SyntheticPair& s,
+                         const StereoCamera& cam, const MotionPrior* prior = nullptr) {
+  MotionProblem p;
+  p.prev = &s.prev;
+  p.curr = &s.curr;
+  p.inlier = &s.inlier;
+  p.camera = &cam;
+  p.prior = prior;
+  MotionEstimate e;
+  EXPECT_TRUE(solver.Solve(p, &e).ok());
+  return e;
+}
+
+TEST(LmCloud, EulerMatchesEquation320) {
+  const double phi = 0.3, theta = -0.2, psi = 0.7;
+  const double cf = std::cos(phi), sf = std::sin(phi), ct = std::cos(theta),
+               st = std::sin(theta), cp = std::cos(psi), sp = std::sin(psi);
+  Eigen::Matrix3d printed;  // the expanded product of eq. 3.20
+  printed << ct * cp, sf * st * cp + cf * sp, -cf * st * cp + sf * sp,  //
+      -ct * sp, -sf * st * sp + cf * cp, cf * st * sp + sf * cp,         //
+      st, -sf * ct, cf * ct;
+  const Eigen::Matrix3d R = EulerRotation(Eigen::Vector3d(phi, theta, psi));
+  EXPECT_LT((R - printed).norm(), 1e-14);
+  EXPECT_NEAR(R.determinant(), 1.0, 1e-14);
+  EXPECT_LT((EulerAngles(R) - Eigen::Vector3d(phi, theta, psi)).norm(), 1e-12);
+}
+
+TEST(LmCloud, RecoversExactMotionAllVariants) {
+  const StereoCamera cam = testing::KittiLikeCamera();
+  std::mt19937 rng(21);
+  for (const char* r : {"3d", "reprojection"}) {
+    for (const char* w : {"none", "expected_error"}) {
+      LmCloudOptions o;
+      o.residual = r;
+      o.weighting = w;
+      auto solver = MakeLmCloudSolver(o);
+      ASSERT_TRUE(solver.ok());
+      EXPECT_EQ((*solver)->name(), "lm_cloud");
+      for (int trial = 0; trial < 10; ++trial) {
+        const Eigen::Isometry3d T = testing::RandomMotion(0.2, 2.0, &rng);
+        auto s = testing::MakePair(cam, T, testing::RandomPointsInView(cam, 50, 3, 30, &rng),
+                                   NoiseModel(), &rng);
+        MotionEstimate e = SolveWith(**solver, s, cam);
+        ASSERT_TRUE(e.success) << r << "/" << w << ": " << e.failure_reason;
+        EXPECT_LE(RightPerturbationError(e.T_prev_curr, T).norm(), 1e-9) << r << "/" << w;
+      }
+    }
+  }
+}
+
+TEST(LmCloud, TranslationAndRotationModes) {
+  const StereoCamera cam = testing::KittiLikeCamera();
+  std::mt19937 rng(22);
+  const auto pts = testing::RandomPointsInView(cam, 60, 3, 30, &rng);
+  // Translation mode, rotation from the prior (gyro).
+  Eigen::Isometry3d T = testing::RandomMotion(0.1, 1.5, &rng);
+  auto s = testing::MakePair(cam, T, pts, NoiseModel(), &rng);
+  LmCloudOptions o;
+  o.mode = "translation";
+  auto solver = MakeLmCloudSolver(o);
+  MotionPrior prior;
+  prior.valid = true;
+  prior.rotation_only = true;
+  prior.T_prev_curr.linear() = T.linear();
+  prior.covariance = Matrix6d::Identity() * 1e-6;
+  MotionEstimate e = SolveWith(**solver, s, cam, &prior);
+  ASSERT_TRUE(e.success) << e.failure_reason;
+  EXPECT_LE(RightPerturbationError(e.T_prev_curr, T).norm(), 1e-9);
+  // Without a prior the rotation is identity: pure translation is recovered,
+  // the covariance of the fixed rotation is unknown.
+  Eigen::Isometry3d Tt = Eigen::Isometry3d::Identity();
+  Tt.translation() = Eigen::Vector3d(0.1, -0.05, 1.2);
+  auto st = testing::MakePair(cam, Tt, pts, NoiseModel{PixelNoise::kGaussian, 0.5}, &rng);
+  o.weighting = "expected_error";  // unweighted 3-D errors at 30 m are ~0.3 m
+  solver = MakeLmCloudSolver(o);
+  e = SolveWith(**solver, st, cam);
+  ASSERT_TRUE(e.success) << e.failure_reason;
+  EXPECT_LT((e.T_prev_curr.linear() - Eigen::Matrix3d::Identity()).norm(), 1e-15);
+  EXPECT_LT((e.T_prev_curr.translation() - Tt.translation()).norm(), 0.1);
+  EXPECT_FALSE(e.covariance_valid);
+  // Rotation mode: pure rotation.
+  o.mode = "rotation";
+  solver = MakeLmCloudSolver(o);
+  Eigen::Isometry3d Tr = Eigen::Isometry3d::Identity();
+  Tr.linear() = ExpSO3(Eigen::Vector3d(0.01, 0.05, -0.02));
+  auto sr = testing::MakePair(cam, Tr, pts, NoiseModel(), &rng);
+  e = SolveWith(**solver, sr, cam);
+  ASSERT_TRUE(e.success) << e.failure_reason;
+  EXPECT_LE(RightPerturbationError(e.T_prev_curr, Tr).norm(), 1e-9);
+  EXPECT_LT(e.T_prev_curr.translation().norm(), 1e-15);
+}
+
+TEST(LmCloud, BadInputFailsWithReason) {
+  const StereoCamera cam = testing::KittiLikeCamera();
+  std::mt19937 rng(23);
+  auto solver = MakeLmCloudSolver();
+  const Eigen::Isometry3d T = testing::RandomMotion(0.05, 1.0, &rng);
+  auto check_fails = [&](const testing::SyntheticPair& s, const std::string& what) {
+    MotionEstimate e = SolveWith(**solver, s, cam);
+    EXPECT_FALSE(e.success) << what;
+    EXPECT_FALSE(e.covariance_valid) << what;
+    EXPECT_FALSE(e.failure_reason.empty()) << what;
+    std::cout << "[lm_cloud] " << what << " -> " << e.failure_reason << "\n";
+  };
+  check_fails(testing::MakePair(cam, T, testing::RandomPointsInView(cam, 2, 5, 10, &rng),
+                                NoiseModel(), &rng),
+              "2 points");
+  std::vector<Eigen::Vector3d> line;
+  for (int i = 0; i < 10; ++i) line.emplace_back(-1.0 + 0.2 * i, 0.5, 8.0 + 0.5 * i);
+  check_fails(testing::MakePair(cam, T, line, NoiseModel(), &rng), "collinear");
+  Eigen::Isometry3d Ts = Eigen::Isometry3d::Identity();
+  Ts.translation() = Eigen::Vector3d(0, 0, 1);
+  check_fails(testing::MakePair(cam, Ts, testing::RandomPointsInView(cam, 100, 990, 1010, &rng),
+                                NoiseModel{PixelNoise::kGaussian, 0.5}, &rng, false),
+              "1 km");
+  auto s = testing::MakePair(cam, T, testing::RandomPointsInView(cam, 20, 5, 10, &rng),
+                             NoiseModel(), &rng);
+  s.curr[2].covariance(2, 2) = std::numeric_limits<double>::quiet_NaN();
+  check_fails(s, "NaN covariance");
+  s = testing::MakePair(cam, T, testing::RandomPointsInView(cam, 20, 5, 10, &rng),
+                        NoiseModel(), &rng);
+  s.curr[2].p_cam.y() = std::numeric_limits<double>::quiet_NaN();
+  check_fails(s, "NaN point");
+}
+
+TEST(LmCloud, ReportsNees) {
+  // The LM covariance is the classical s^2 (J^T J)^-1; report its NEES on the
+  // KITTI-like fixture (not required to be calibrated; see docs/motion.md).
+  const StereoCamera cam = testing::KittiLikeCamera();
+  for (const char* r : {"3d", "reprojection"}) {
+    for (const char* w : {"none", "expected_error"}) {
+      LmCloudOptions o;
+      o.residual = r;
+      o.weighting = w;
+      auto solver = MakeLmCloudSolver(o);
+      std::mt19937 rng(24);
+      double nees = 0, err = 0;
+      const int frames = 200;
+      for (int f = 0; f < frames; ++f) {
+        const Eigen::Isometry3d T = testing::RandomMotion(0.1, 1.5, &rng);
+        auto s = testing::MakePair(cam, T, testing::RandomPointsInView(cam, 100, 3, 30, &rng),
+                                   NoiseModel{PixelNoise::kGaussian, 0.5}, &rng);
+        MotionEstimate e = SolveWith(**solver, s, cam);
+        ASSERT_TRUE(e.success) << e.failure_reason;
+        ASSERT_TRUE(e.covariance_valid);
+        const Vector6d d = RightPerturbationError(e.T_prev_curr, T);
+        nees += d.dot(e.covariance.ldlt().solve(d));
+        err += d.tail<3>().norm();
+      }
+      std::cout << "[lm_cloud] residual=" << r << " weighting=" << w << " mean NEES over "
+                << frames << " frames = " << nees / frames << ", mean translation error "
+                << err / frames << " m\n";
+      EXPECT_TRUE(std::isfinite(nees));
+    }
+  }
+}
+
+}  // namespace
+}  // namespace vo
