@@ -1,0 +1,104 @@
+// Copyright (c) 2026 The vo authors. BSD-3-Clause.
+//
+// Descriptor stereo matching (Johansson 3.6, 3.7): every left feature is
+// compared by BRIEF Hamming distance with the right features inside a box
+// (|dv| <= max_dy, disparity in [fx b / max_depth, fx b / min_depth]); the best
+// one must pass a distance threshold, a ratio (uniqueness) test and optionally
+// a left-right consistency check; then the epipolar verification with the
+// calibrated F_l/r = StereoCamera::FundamentalLeftRight() (3.7.2), Kanatani's
+// optimal correction (3.8.1) and SVD triangulation (3.8.2).
+//
+// OUTPUT. StereoFeature::left / right keep the MEASURED pixel positions of the
+// detector (covariance pixel_sigma^2 I); p_cam is triangulated from the
+// optimally corrected positions. StereoFeature::covariance (m^2):
+// * covariance = "jacobian" (default): first-order propagation of independent
+//   pixel noise pixel_sigma on (u_l, v_l, u_r, v_r) through the rectified
+//   triangulation (RectifiedTriangulationCovariance);
+// * covariance = "expected_error": diagonal diag(s_lat^2, s_lat^2, s_z^2) with
+//   s_lat = pixel_sigma Z / fx and s_z = max(eps_4.2, pixel_sigma sqrt(2) Z^2/(fx b)),
+//   i.e. Johansson's eq. 4.2 expected error floored by the pixel-noise depth
+//   error (eq. 4.2 alone is zero for a match that needed no correction).
+// Either way the eq. 4.2 value of every output is available through
+// BriefStereoDiagnostics::last_geometric_errors().
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "vo/config.h"
+#include "vo/stereo_matcher.h"
+
+namespace vo {
+
+struct BriefStereoOptions {
+  double max_dy = 15.0;            ///< px, |v_l - v_r| box half height (Johansson 3.7.1), [0, 200]
+  double min_depth = 1.0;          ///< m, nearest accepted depth (-> max disparity), > 0
+  double max_depth = 100.0;        ///< m, farthest accepted depth (-> min disparity), > min_depth
+  int max_distance = 64;           ///< Hamming bits (of 256) for the best match, [0, 256]
+  double ratio = 0.9;              ///< best <= ratio * second best; 1 disables, (0, 1]
+  bool left_right_check = true;    ///< the right feature's best left match must be this one
+  double epipolar_threshold = 2.0; ///< px, max distance of x_r to the line F x_l, > 0
+  double pixel_sigma = 0.5;        ///< px, feature position standard deviation, > 0
+  std::string covariance = "jacobian";  ///< "jacobian" | "expected_error"
+  int correction_iterations = 10;  ///< Kanatani iterations cap, [1, 100]
+
+  template <class V>
+  void ForEachField(V& v) {
+    v("max_dy", max_dy);
+    v("min_depth", min_depth);
+    v("max_depth", max_depth);
+    v("max_distance", max_distance);
+    v("ratio", ratio);
+    v("left_right_check", left_right_check);
+    v("epipolar_threshold", epipolar_threshold);
+    v("pixel_sigma", pixel_sigma);
+    v("covariance", covariance);
+    v("correction_iterations", correction_iterations);
+  }
+  Status Validate() const {
+    VO_VALIDATE(max_dy >= 0.0 && max_dy <= 200.0, "max_dy", max_dy);
+    VO_VALIDATE(min_depth > 0.0, "min_depth", min_depth);
+    VO_VALIDATE(max_depth > min_depth, "max_depth", max_depth);
+    VO_VALIDATE(max_distance >= 0 && max_distance <= 256, "max_distance", max_distance);
+    VO_VALIDATE(ratio > 0.0 && ratio <= 1.0, "ratio", ratio);
+    VO_VALIDATE(epipolar_threshold > 0.0, "epipolar_threshold", epipolar_threshold);
+    VO_VALIDATE(pixel_sigma > 0.0, "pixel_sigma", pixel_sigma);
+    VO_VALIDATE(covariance == "jacobian" || covariance == "expected_error", "covariance",
+                covariance);
+    VO_VALIDATE(correction_iterations >= 1 && correction_iterations <= 100,
+                "correction_iterations", correction_iterations);
+    return OkStatus();
+  }
+};
+
+/// Counts of the last Match() call.
+struct BriefStereoStats {
+  int left_features = 0;
+  int no_candidate = 0;          ///< nothing inside the box
+  int rejected_distance = 0;     ///< best Hamming distance > max_distance
+  int rejected_ratio = 0;
+  int rejected_left_right = 0;
+  int rejected_epipolar = 0;
+  int rejected_triangulation = 0;  ///< correction failed, point at infinity or Z <= 0
+  int accepted = 0;
+  double mean_abs_dy = 0.0;      ///< px, mean |v_l - v_r| of accepted (measured)
+  double mean_geometric_error = 0.0;  ///< m, mean eq. 4.2 error of accepted
+};
+
+/// Diagnostics of a brief_stereo matcher:
+/// dynamic_cast<const BriefStereoDiagnostics*>(matcher.get()).
+class BriefStereoDiagnostics {
+ public:
+  virtual ~BriefStereoDiagnostics() = default;
+  virtual const BriefStereoStats& last_stats() const = 0;
+  /// Eq. 4.2 expected depth error (m) of each output of the last Match(),
+  /// parallel to its `out` vector.
+  virtual const std::vector<double>& last_geometric_errors() const = 0;
+};
+
+/// Creates the "brief_stereo" matcher (Validate() errors are returned).
+StatusOr<std::unique_ptr<StereoMatcher>> MakeBriefStereoMatcher(
+    const BriefStereoOptions& options = {});
+
+}  // namespace vo

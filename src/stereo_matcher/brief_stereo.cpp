@@ -1,0 +1,209 @@
+// Copyright (c) 2026 The vo authors. BSD-3-Clause.
+//
+// brief_stereo: Johansson 3.6 (box-restricted descriptor matching), 3.7.1
+// (geometric verification: |dy| <= 15 px, depth range), 3.7.2 (epipolar
+// verification with the calibrated F_l/r), 3.8.1 (optimal correction), 3.8.2
+// (SVD reconstruction), 4.2 (expected geometric error).
+#include "vo/stereo_matcher/brief_stereo.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "vo/descriptor/brief.h"
+#include "vo/geometry/triangulation.h"
+
+namespace vo {
+namespace internal {
+namespace {
+
+Status CheckDescriptors(const FeatureSet& set, const char* what) {
+  if (set.features.empty()) return OkStatus();
+  if (set.descriptors.rows != static_cast<int>(set.features.size()) ||
+      set.descriptors.cols != kBriefBytes || set.descriptors.type() != CV_8U) {
+    return FailedPreconditionError(
+        std::string("brief_stereo: ") + what + " need " + std::to_string(kBriefBytes) +
+        "-byte CV_8U descriptors, one row per feature (got " +
+        std::to_string(set.descriptors.rows) + "x" + std::to_string(set.descriptors.cols) +
+        " for " + std::to_string(set.features.size()) + " features)");
+  }
+  return OkStatus();
+}
+
+// Features sorted by row for the box search.
+struct RowIndex {
+  std::vector<int> order;
+  std::vector<double> v;
+  explicit RowIndex(const std::vector<Feature2D>& f) : order(f.size()) {
+    std::iota(order.begin(), order.end(), 0);
+    std::stable_sort(order.begin(), order.end(),
+                     [&](int a, int b) { return f[a].uv.y() < f[b].uv.y(); });
+    v.reserve(f.size());
+    for (int i : order) v.push_back(f[i].uv.y());
+  }
+  std::pair<std::size_t, std::size_t> Range(double lo, double hi) const {
+    return {static_cast<std::size_t>(std::lower_bound(v.begin(), v.end(), lo) - v.begin()),
+            static_cast<std::size_t>(std::upper_bound(v.begin(), v.end(), hi) - v.begin())};
+  }
+};
+
+struct Best {
+  int index = -1;
+  int distance = 1 << 20;
+  int second = 1 << 20;
+  void Offer(int j, int d) {
+    if (d < distance) {
+      second = distance;
+      distance = d;
+      index = j;
+    } else if (d < second) {
+      second = d;
+    }
+  }
+};
+
+class BriefStereoMatcher final : public StereoMatcher, public BriefStereoDiagnostics {
+ public:
+  explicit BriefStereoMatcher(const BriefStereoOptions& o) : options_(o) {}
+  std::string name() const override { return "brief_stereo"; }
+  void WriteOptions(cv::FileStorage* fs) const override { vo::WriteOptions(options_, fs); }
+  bool NeedsRightFeatures() const override { return true; }
+  bool NeedsDescriptors() const override { return true; }
+  const BriefStereoStats& last_stats() const override { return stats_; }
+  const std::vector<double>& last_geometric_errors() const override { return errors_; }
+
+ private:
+  Status DoMatch(const FrameState& frame, const StereoCamera& camera, const FeatureSet& left,
+                 std::vector<StereoFeature>* out) override {
+    stats_ = BriefStereoStats();
+    errors_.clear();
+    stats_.left_features = static_cast<int>(left.size());
+    const FeatureSet& right = frame.right_features;
+    VO_RETURN_IF_ERROR(CheckDescriptors(left, "left features"));
+    VO_RETURN_IF_ERROR(CheckDescriptors(right, "right features"));
+    if (left.features.empty() || right.features.empty()) return OkStatus();
+
+    // Disparity window from the depth range (eq. 3.7: d = f b / Z).
+    const double fb = camera.fx * camera.baseline;
+    const double d_min = fb / options_.max_depth, d_max = fb / options_.min_depth;
+    const RowIndex right_rows(right.features), left_rows(left.features);
+
+    auto in_box = [&](const Eigen::Vector2d& l, const Eigen::Vector2d& r) {
+      const double d = l.x() - r.x();
+      return d >= d_min && d <= d_max && std::abs(l.y() - r.y()) <= options_.max_dy;
+    };
+    auto best_right_for = [&](int i) {
+      Best b;
+      const Eigen::Vector2d& l = left.features[i].uv;
+      const auto [lo, hi] = right_rows.Range(l.y() - options_.max_dy, l.y() + options_.max_dy);
+      const std::uint8_t* dl = left.descriptors.ptr<std::uint8_t>(i);
+      for (std::size_t k = lo; k < hi; ++k) {
+        const int j = right_rows.order[k];
+        if (!in_box(l, right.features[j].uv)) continue;
+        b.Offer(j, HammingDistance(dl, right.descriptors.ptr<std::uint8_t>(j)));
+      }
+      return b;
+    };
+    std::vector<int> best_left_memo(right.size(), -2);
+    auto best_left_for = [&](int j) {
+      if (best_left_memo[j] != -2) return best_left_memo[j];
+      Best b;
+      const Eigen::Vector2d& r = right.features[j].uv;
+      const auto [lo, hi] = left_rows.Range(r.y() - options_.max_dy, r.y() + options_.max_dy);
+      const std::uint8_t* dr = right.descriptors.ptr<std::uint8_t>(j);
+      for (std::size_t k = lo; k < hi; ++k) {
+        const int i = left_rows.order[k];
+        if (!in_box(left.features[i].uv, r)) continue;
+        b.Offer(i, HammingDistance(left.descriptors.ptr<std::uint8_t>(i), dr));
+      }
+      return best_left_memo[j] = b.index;
+    };
+
+    const Eigen::Matrix3d F = camera.FundamentalLeftRight();
+    const Eigen::Matrix<double, 3, 4> Pl = camera.ProjectionLeft(), Pr = camera.ProjectionRight();
+    OptimalCorrectionOptions copt;
+    copt.max_iterations = options_.correction_iterations;
+    const double s2 = options_.pixel_sigma * options_.pixel_sigma;
+    double sum_dy = 0.0, sum_err = 0.0;
+
+    for (int i = 0; i < static_cast<int>(left.size()); ++i) {
+      const Best b = best_right_for(i);
+      if (b.index < 0) {
+        ++stats_.no_candidate;
+        continue;
+      }
+      if (b.distance > options_.max_distance) {
+        ++stats_.rejected_distance;
+        continue;
+      }
+      if (options_.ratio < 1.0 && b.second < (1 << 20) && b.distance > options_.ratio * b.second) {
+        ++stats_.rejected_ratio;
+        continue;
+      }
+      if (options_.left_right_check && best_left_for(b.index) != i) {
+        ++stats_.rejected_left_right;
+        continue;
+      }
+      const Feature2D& fl = left.features[i];
+      const Feature2D& fr = right.features[b.index];
+      // Epipolar verification (3.7.2): x_r^T F_l/r x_l ~ 0, as a distance in px.
+      if (!(EpipolarDistance(F, fl.uv, fr.uv) <= options_.epipolar_threshold)) {
+        ++stats_.rejected_epipolar;
+        continue;
+      }
+      const OptimalCorrectionResult c = KanataniCorrection(F, fl.uv, fr.uv, copt);
+      Eigen::Vector3d p;
+      if (!c.converged || !TriangulateDLT(Pl, Pr, c.x1, c.x2, &p) || !(p.z() > 0.0)) {
+        ++stats_.rejected_triangulation;
+        continue;
+      }
+      StereoFeature sf;
+      sf.left = fl;
+      sf.right = fr;
+      sf.left.covariance = sf.right.covariance = Eigen::Matrix2d::Identity() * s2;
+      sf.right.track_id = fl.track_id;
+      sf.right.age = fl.age;
+      sf.p_cam = p;
+      sf.left_index = i;
+      sf.right_index = b.index;
+      sf.track_id = fl.track_id;
+      const double eps = ExpectedGeometricError(camera.fx, camera.baseline, c.x1.x() - c.x2.x(),
+                                                (fl.uv - c.x1).norm(), (fr.uv - c.x2).norm());
+      Eigen::Matrix3d S;
+      if (!RectifiedTriangulationCovariance(camera, c.x1, c.x2, options_.pixel_sigma, &S)) {
+        ++stats_.rejected_triangulation;
+        continue;
+      }
+      if (options_.covariance == "expected_error") {
+        const double lat = options_.pixel_sigma * p.z() / camera.fx;
+        const double sz = std::max(eps, std::sqrt(S(2, 2)));
+        S = Eigen::Vector3d(lat * lat, lat * lat, sz * sz).asDiagonal();
+      }
+      sf.covariance = S;
+      out->push_back(sf);
+      errors_.push_back(eps);
+      sum_dy += std::abs(fl.uv.y() - fr.uv.y());
+      sum_err += eps;
+    }
+    stats_.accepted = static_cast<int>(out->size());
+    if (!out->empty()) {
+      stats_.mean_abs_dy = sum_dy / out->size();
+      stats_.mean_geometric_error = sum_err / out->size();
+    }
+    return OkStatus();
+  }
+
+  BriefStereoOptions options_;
+  BriefStereoStats stats_;
+  std::vector<double> errors_;
+};
+
+}  // namespace
+}  // namespace internal
+
+StatusOr<std::unique_ptr<StereoMatcher>> MakeBriefStereoMatcher(const BriefStereoOptions& options) {
+  VO_RETURN_IF_ERROR(options.Validate());
+  return std::unique_ptr<StereoMatcher>(std::make_unique<internal::BriefStereoMatcher>(options));
+}
+
+}  // namespace vo
