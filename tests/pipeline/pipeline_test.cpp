@@ -1,4 +1,3 @@
-// vo-test-libs: vo_core vo_pipeline vo_geometry_so3
 // Copyright (c) 2026 The vo authors. BSD-3-Clause.
 #include "vo/pipeline.h"
 
