@@ -1,0 +1,218 @@
+// Copyright (c) 2026 The vo authors. BSD-3-Clause.
+//
+// Förstner detector (Doc 6.5 p.6-9). See include/vo/detector/forstner.h.
+#include "vo/detector/forstner.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/LU>
+#include <opencv2/imgproc.hpp>
+
+namespace vo {
+namespace {
+
+// Central-difference gradients (Doc 6.5 p.8), 0 on the outermost pixels.
+void Gradients(const cv::Mat& image, cv::Mat* gx, cv::Mat* gy) {
+  gx->create(image.size(), CV_32F);
+  gy->create(image.size(), CV_32F);
+  gx->setTo(0);
+  gy->setTo(0);
+  for (int r = 1; r + 1 < image.rows; ++r) {
+    const std::uint8_t* up = image.ptr<std::uint8_t>(r - 1);
+    const std::uint8_t* row = image.ptr<std::uint8_t>(r);
+    const std::uint8_t* down = image.ptr<std::uint8_t>(r + 1);
+    float* px = gx->ptr<float>(r);
+    float* py = gy->ptr<float>(r);
+    for (int c = 1; c + 1 < image.cols; ++c) {
+      px[c] = 0.5f * (static_cast<float>(row[c + 1]) - row[c - 1]);
+      py[c] = 0.5f * (static_cast<float>(down[c]) - up[c]);
+    }
+  }
+}
+
+struct Candidate {
+  Eigen::Vector2d uv;
+  double score;
+};
+
+class ForstnerDetector final : public Detector {
+ public:
+  explicit ForstnerDetector(const ForstnerOptions& o) : options_(o) {}
+  std::string name() const override { return "forstner"; }
+  void WriteOptions(cv::FileStorage* fs) const override { vo::WriteOptions(options_, fs); }
+
+ private:
+  Status DoDetect(const std::vector<cv::Mat>& pyramid, ImageSide side,
+                  const std::vector<Feature2D>& retained, FeatureSet* out) override;
+  // Förstner's corner point in the window around integer (c, r) (the
+  // least-squares intersection of the lines through each pixel orthogonal to
+  // its gradient). Returns false when ill-conditioned or the point leaves the
+  // refinement window (the λmin maximum of an L corner sits ~1.5 px inside it).
+  bool Refine(int c, int r, Eigen::Vector2d* uv) const;
+
+  ForstnerOptions options_;
+  cv::Mat gx_, gy_;
+};
+
+bool ForstnerDetector::Refine(int c, int r, Eigen::Vector2d* uv) const {
+  const int h = options_.window / 2 + 1;
+  if (c - h < 1 || r - h < 1 || c + h + 1 >= gx_.cols || r + h + 1 >= gx_.rows) return false;
+  Eigen::Matrix2d N = Eigen::Matrix2d::Zero();
+  Eigen::Vector2d b = Eigen::Vector2d::Zero();
+  for (int y = r - h; y <= r + h; ++y) {
+    for (int x = c - h; x <= c + h; ++x) {
+      const double gx = gx_.at<float>(y, x), gy = gy_.at<float>(y, x);
+      Eigen::Matrix2d ggt;
+      ggt << gx * gx, gx * gy, gx * gy, gy * gy;
+      N += ggt;
+      b += ggt * Eigen::Vector2d(x, y);
+    }
+  }
+  const double det = N.determinant(), tr = N.trace();
+  if (!(det > 1e-6 * tr * tr)) return false;
+  const Eigen::Vector2d p = N.inverse() * b;
+  if (!p.allFinite() || std::abs(p.x() - c) > h || std::abs(p.y() - r) > h) return false;
+  // Keep the detector contract: at least `border` px from every edge.
+  const double bd = options_.border;
+  if (p.x() < bd || p.y() < bd || p.x() > gx_.cols - 1 - bd || p.y() > gx_.rows - 1 - bd) return false;
+  *uv = p;
+  return true;
+}
+
+Status ForstnerDetector::DoDetect(const std::vector<cv::Mat>& pyramid, ImageSide side,
+                                  const std::vector<Feature2D>& retained, FeatureSet* out) {
+  const cv::Mat& image = pyramid[0];
+  const ForstnerOptions& o = options_;
+  // Retention range (Doc 6.5 p.9): enough retained -> skip selection.
+  int target = o.max_features;
+  if (o.retain_min > 0) {
+    if (static_cast<int>(retained.size()) >= o.retain_min) return OkStatus();
+    target = o.refill_to;
+  }
+  const int wanted = target - static_cast<int>(retained.size());
+  if (wanted <= 0) return OkStatus();
+
+  cv::Mat interest;
+  VO_RETURN_IF_ERROR(ForstnerInterestImage(image, o, &interest));
+  Gradients(image, &gx_, &gy_);
+
+  // Grid over the image minus the border (Doc 6.5 p.7). Slide 7 asks why Yang
+  // rounds the cell size up and then skips the last partial row/column: that
+  // leaves a strip without features. Here cell i spans [x0 + i W / n,
+  // x0 + (i+1) W / n): the remainder is spread over the cells and every pixel
+  // belongs to exactly one cell.
+  const int x0 = o.border, y0 = o.border;
+  const int w = image.cols - 2 * o.border, h = image.rows - 2 * o.border;
+  if (w <= 0 || h <= 0) return OkStatus();
+  auto cell_lo = [](int origin, int extent, int n, int i) {
+    return origin + static_cast<int>(static_cast<long long>(i) * extent / n);
+  };
+  std::vector<std::uint8_t> occupied(static_cast<std::size_t>(o.grid_rows * o.grid_cols), 0);
+  for (const Feature2D& f : retained) {
+    if (!f.uv.allFinite()) continue;
+    const long u = std::lround(f.uv.x()), v = std::lround(f.uv.y());
+    if (u < x0 || v < y0 || u >= x0 + w || v >= y0 + h) continue;
+    int cc = 0, rr = 0;  // the cells whose spans contain (u, v)
+    while (cc + 1 < o.grid_cols && u >= cell_lo(x0, w, o.grid_cols, cc + 1)) ++cc;
+    while (rr + 1 < o.grid_rows && v >= cell_lo(y0, h, o.grid_rows, rr + 1)) ++rr;
+    occupied[static_cast<std::size_t>(rr * o.grid_cols + cc)] = 1;
+  }
+  std::vector<Candidate> candidates;
+  for (int ri = 0; ri < o.grid_rows; ++ri) {
+    const int r_lo = cell_lo(y0, h, o.grid_rows, ri), r_hi = cell_lo(y0, h, o.grid_rows, ri + 1);
+    for (int ci = 0; ci < o.grid_cols; ++ci) {
+      if (occupied[static_cast<std::size_t>(ri * o.grid_cols + ci)]) continue;
+      const int c_lo = cell_lo(x0, w, o.grid_cols, ci), c_hi = cell_lo(x0, w, o.grid_cols, ci + 1);
+      float best = 0.0f;
+      int bc = -1, br = -1;
+      for (int r = r_lo; r < r_hi; ++r) {
+        const float* row = interest.ptr<float>(r);
+        for (int c = c_lo; c < c_hi; ++c) {
+          if (row[c] > best) {
+            best = row[c];
+            bc = c;
+            br = r;
+          }
+        }
+      }
+      if (bc < 0 || best < o.min_score) continue;
+      Eigen::Vector2d uv(bc, br);
+      if (o.subpixel) {
+        Eigen::Vector2d refined;
+        if (Refine(bc, br, &refined)) uv = refined;
+      }
+      candidates.push_back({uv, best});
+    }
+  }
+  std::stable_sort(candidates.begin(), candidates.end(),
+                   [](const Candidate& a, const Candidate& b) { return a.score > b.score; });
+  const double d2 = o.min_distance * o.min_distance;
+  std::vector<Eigen::Vector2d> taken;
+  for (const Feature2D& f : retained) taken.push_back(f.uv);
+  for (const Candidate& cand : candidates) {
+    if (static_cast<int>(out->features.size()) >= wanted) break;
+    bool close = false;
+    for (const Eigen::Vector2d& t : taken) {
+      if ((t - cand.uv).squaredNorm() < d2) {
+        close = true;
+        break;
+      }
+    }
+    if (close) continue;
+    Feature2D f;
+    f.uv = cand.uv;
+    f.score = cand.score;
+    out->features.push_back(f);
+    taken.push_back(cand.uv);
+  }
+  (void)side;
+  return OkStatus();
+}
+
+}  // namespace
+
+Status ForstnerInterestImage(const cv::Mat& image, const ForstnerOptions& options,
+                             cv::Mat* interest) {
+  if (interest == nullptr) return InvalidArgumentError("ForstnerInterestImage: interest is null");
+  if (image.empty() || image.type() != CV_8UC1) {
+    return InvalidArgumentError("ForstnerInterestImage: image must be a non-empty CV_8UC1");
+  }
+  VO_RETURN_IF_ERROR(options.Validate());
+  cv::Mat gx, gy;
+  Gradients(image, &gx, &gy);
+  const float wx = static_cast<float>(options.horizontal_weight);
+  const float sw = std::sqrt(wx);
+  cv::Mat gxx = gx.mul(gx) * wx, gxy = gx.mul(gy) * sw, gyy = gy.mul(gy);
+  const cv::Size ksize(options.window, options.window);
+  // Unnormalised box sums; the border of the result is masked below.
+  cv::boxFilter(gxx, gxx, CV_32F, ksize, cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
+  cv::boxFilter(gxy, gxy, CV_32F, ksize, cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
+  cv::boxFilter(gyy, gyy, CV_32F, ksize, cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
+  interest->create(image.size(), CV_32F);
+  interest->setTo(0);
+  const int b = options.border;
+  for (int r = b; r < image.rows - b; ++r) {
+    const float* a = gxx.ptr<float>(r);
+    const float* m = gxy.ptr<float>(r);
+    const float* c = gyy.ptr<float>(r);
+    float* out = interest->ptr<float>(r);
+    for (int x = b; x < image.cols - b; ++x) {
+      // Smaller eigenvalue of [a m; m c].
+      const double half_tr = 0.5 * (static_cast<double>(a[x]) + c[x]);
+      const double half_diff = 0.5 * (static_cast<double>(a[x]) - c[x]);
+      const double lmin = half_tr - std::sqrt(half_diff * half_diff + static_cast<double>(m[x]) * m[x]);
+      out[x] = static_cast<float>(std::max(0.0, lmin));
+    }
+  }
+  return OkStatus();
+}
+
+StatusOr<std::unique_ptr<Detector>> MakeForstnerDetector(const ForstnerOptions& options) {
+  VO_RETURN_IF_ERROR(options.Validate());
+  return std::unique_ptr<Detector>(new ForstnerDetector(options));
+}
+
+}  // namespace vo
