@@ -37,10 +37,10 @@ struct MlOptions {
   /// "3d" (Matthies, default) or "reprojection" (see above).
   std::string residual = "3d";
   /// Maximum Gauss-Newton iterations, >= 1; not converged by then → failure.
-  int max_iterations = 30;
+  int max_iterations = 50;
   /// Convergence: |dtheta| (rad) + |dT| / max(|T|, translation_scale) below
   /// this (Doc 6.5 p.28). > 0.
-  double convergence_threshold = 1e-9;
+  double convergence_threshold = 1e-7;
   /// Metres; floor of |T| in the fractional translation change so that a
   /// standing-still motion can converge. > 0.
   double translation_scale = 1e-3;

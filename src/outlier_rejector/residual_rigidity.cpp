@@ -1,0 +1,113 @@
+// Copyright (c) 2026 The vo authors. BSD-3-Clause.
+//
+// Rigidity test #2 (Doc 6.5 p.30; Matthies thesis p.159, re-derived: the
+// residual of a least-squares fit has covariance C - J Sigma_M J^T to first
+// order, C = Sigma_Q + R Sigma_P R^T).
+#include "vo/outlier_rejector/residual_rigidity.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+
+#include "vo/geometry/so3.h"
+#include "vo/motion_solver.h"
+
+namespace vo {
+namespace internal {
+namespace {
+
+class ResidualRigidityRejector final : public OutlierRejector {
+ public:
+  explicit ResidualRigidityRejector(const ResidualRigidityOptions& options) : options_(options) {}
+  std::string name() const override { return "residual_rigidity"; }
+  void WriteOptions(cv::FileStorage* fs) const override { vo::WriteOptions(options_, fs); }
+  RejectorPhase phase() const override { return RejectorPhase::kAfterFit; }
+
+ private:
+  Status DoReject(const RejectionInput& input, std::vector<std::uint8_t>* inlier) override;
+  ResidualRigidityOptions options_;
+};
+
+Status ResidualRigidityRejector::DoReject(const RejectionInput& input,
+                                          std::vector<std::uint8_t>* inlier) {
+  const MotionEstimate& motion = *input.motion;
+  if (!motion.success || !motion.T_prev_curr.matrix().allFinite()) return OkStatus();
+  const Eigen::Isometry3d T_curr_prev = motion.T_prev_curr.inverse();
+  const Eigen::Matrix3d R = T_curr_prev.linear();
+  const bool subtract = options_.subtract_motion && motion.covariance_valid &&
+                        motion.covariance.allFinite();
+  const auto& prev = *input.prev;
+  const auto& curr = *input.curr;
+  int alive = 0;
+  for (std::uint8_t f : *inlier) alive += f ? 1 : 0;
+
+  std::vector<std::pair<double, int>> bad;  // (score, index)
+  for (std::size_t i = 0; i < prev.size(); ++i) {
+    if (!(*inlier)[i]) continue;
+    const StereoFeature& P = prev[i];
+    const StereoFeature& Q = curr[i];
+    if (!P.p_cam.allFinite() || !Q.p_cam.allFinite() || !P.covariance.allFinite() ||
+        !Q.covariance.allFinite()) {
+      (*inlier)[i] = 0;
+      --alive;
+      continue;
+    }
+    const Eigen::Vector3d X = T_curr_prev * P.p_cam;  // R P + T
+    const Eigen::Vector3d e = Q.p_cam - X;            // Doc 6.5 p.30: Q - R P - T
+    const Eigen::Matrix3d C = Q.covariance + R * P.covariance * R.transpose();
+    Eigen::LLT<Eigen::Matrix3d> llt(C);
+    if (llt.info() != Eigen::Success) {
+      (*inlier)[i] = 0;
+      --alive;
+      continue;
+    }
+    Eigen::Matrix3d Cr = C;
+    if (subtract) {
+      // de/d delta for T_prev_curr_true = T_prev_curr Exp(delta):
+      // T_curr_prev_true P ~ X + [X]x phi - rho, so e changes by -[X]x phi + rho.
+      Eigen::Matrix<double, 3, 6> J;
+      J.leftCols<3>() = -Skew(X);
+      J.rightCols<3>().setIdentity();
+      const Eigen::Matrix3d M = J * motion.covariance * J.transpose();
+      // Clamp in the metric of C: eigenvalues of L^-1 (C - M) L^-T >= fraction.
+      const Eigen::Matrix3d L = llt.matrixL();
+      const Eigen::Matrix3d Li = L.inverse();
+      Eigen::Matrix3d N = Eigen::Matrix3d::Identity() - Li * M * Li.transpose();
+      N = 0.5 * (N + N.transpose());
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(N);
+      const Eigen::Vector3d ev = es.eigenvalues().cwiseMax(options_.min_variance_fraction);
+      Cr = L * es.eigenvectors() * ev.asDiagonal() * es.eigenvectors().transpose() *
+           L.transpose();
+    }
+    double s = 0.0;
+    if (options_.test == "per_axis") {
+      for (int k = 0; k < 3; ++k) s = std::max(s, std::abs(e(k)) / std::sqrt(Cr(k, k)));
+    } else {
+      s = std::sqrt(e.dot(Cr.ldlt().solve(e)));
+    }
+    if (!std::isfinite(s) || s > options_.k_sigma) bad.emplace_back(std::isfinite(s) ? s : 1e300,
+                                                                    static_cast<int>(i));
+  }
+  std::sort(bad.begin(), bad.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  const std::size_t limit = options_.worst_only ? 1 : bad.size();
+  for (std::size_t k = 0; k < bad.size() && k < limit; ++k) {
+    if (alive <= options_.min_inliers) break;
+    (*inlier)[bad[k].second] = 0;
+    --alive;
+  }
+  return OkStatus();
+}
+
+}  // namespace
+}  // namespace internal
+
+StatusOr<std::unique_ptr<OutlierRejector>> MakeResidualRigidityRejector(
+    const ResidualRigidityOptions& options) {
+  VO_RETURN_IF_ERROR(options.Validate());
+  return std::unique_ptr<OutlierRejector>(new internal::ResidualRigidityRejector(options));
+}
+
+}  // namespace vo

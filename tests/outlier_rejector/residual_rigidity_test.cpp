@@ -1,0 +1,203 @@
+// vo-test-libs: vo_core vo_geometry_so3 vo_outlier_rejector_residual_rigidity vo_outlier_rejector_rigidity vo_motion_solver_schonemann vo_motion_solver_ml
+// Copyright (c) 2026 The vo authors. BSD-3-Clause.
+#include "vo/outlier_rejector/residual_rigidity.h"
+
+#include <gtest/gtest.h>
+
+#include <iostream>
+#include <random>
+
+#include "vo/motion_solver/ml.h"
+#include "vo/motion_solver/schonemann.h"
+#include "vo/outlier_rejector/rigidity.h"
+#include "vo/testing/motion_fixtures.h"
+
+namespace vo {
+namespace {
+
+using testing::NoiseModel;
+using testing::PixelNoise;
+
+std::vector<bool> InjectOutliers(testing::SyntheticPair* s, const StereoCamera& cam,
+                                 double fraction, std::mt19937* rng) {
+  std::vector<bool> out(s->prev.size(), false);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (std::size_t i = 0; i < s->prev.size(); ++i) {
+    if (u(*rng) >= fraction) continue;
+    StereoFeature f;
+    while (true) {
+      const auto p = testing::RandomPointsInView(cam, 1, 3, 30, rng)[0];
+      if ((p - s->true_curr[i]).norm() < 2.0) continue;
+      if (testing::Observe(cam, p, NoiseModel{PixelNoise::kGaussian, 0.5}, rng, &f)) break;
+    }
+    s->curr[i] = f;
+    out[i] = true;
+  }
+  return out;
+}
+
+MotionEstimate Fit(MotionSolver& solver, const testing::SyntheticPair& s,
+                   const std::vector<std::uint8_t>& mask, const StereoCamera& cam) {
+  MotionProblem p;
+  p.prev = &s.prev;
+  p.curr = &s.curr;
+  p.inlier = &mask;
+  p.camera = &cam;
+  MotionEstimate e;
+  EXPECT_TRUE(solver.Solve(p, &e).ok());
+  return e;
+}
+
+// Fit / reject-worst / refit until nothing changes (the kAfterFit loop).
+struct LoopResult {
+  int outliers = 0, removed = 0, inliers = 0, kept = 0, refits = 0, fallbacks = 0;
+  double final_error = 0;
+};
+
+void RunLoop(OutlierRejector& rej, MotionSolver& solver, const testing::SyntheticPair& s,
+             const std::vector<bool>& is_out, std::vector<std::uint8_t> mask,
+             const StereoCamera& cam, LoopResult* r) {
+  MotionEstimate e;
+  auto fallback = std::move(MakeSchonemannSolver().value());
+  for (int it = 0; it < 200; ++it) {
+    e = Fit(solver, s, mask, cam);
+    ++r->refits;
+    if (!e.success) {
+      // The solver chain's first link: with many gross outliers ML may not
+      // converge; the closed-form fit still ranks the residuals.
+      e = Fit(*fallback, s, mask, cam);
+      ++r->fallbacks;
+    }
+    if (!e.success) break;
+    RejectionInput in;
+    in.prev = &s.prev;
+    in.curr = &s.curr;
+    in.camera = &cam;
+    in.motion = &e;
+    std::vector<std::uint8_t> before = mask;
+    EXPECT_TRUE(rej.Reject(in, &mask).ok());
+    if (mask == before) break;
+  }
+  for (std::size_t i = 0; i < mask.size(); ++i) {
+    if (is_out[i]) {
+      ++r->outliers;
+      r->removed += mask[i] ? 0 : 1;
+    } else {
+      ++r->inliers;
+      r->kept += mask[i] ? 1 : 0;
+    }
+  }
+  if (e.success) r->final_error += RightPerturbationError(e.T_prev_curr, s.T_prev_curr).norm();
+}
+
+TEST(ResidualRigidity, RemovesOutliersWithRefitLoop) {
+  const StereoCamera cam = testing::KittiLikeCamera();
+  auto ml = MakeMlSolver();
+  for (const char* test : {"per_axis", "mahalanobis"}) {
+    for (double fraction : {0.1, 0.3}) {
+      ResidualRigidityOptions o;
+      o.test = test;
+      auto rej = MakeResidualRigidityRejector(o);
+      ASSERT_TRUE(rej.ok());
+      std::mt19937 rng(51);
+      LoopResult r;
+      const int trials = 20;
+      for (int t = 0; t < trials; ++t) {
+        auto s = testing::MakePair(cam, testing::RandomMotion(0.1, 1.5, &rng),
+                                   testing::RandomPointsInView(cam, 100, 3, 30, &rng),
+                                   NoiseModel{PixelNoise::kGaussian, 0.5}, &rng);
+        auto is_out = InjectOutliers(&s, cam, fraction, &rng);
+        RunLoop(**rej, **ml, s, is_out, s.inlier, cam, &r);
+      }
+      const double removed = double(r.removed) / r.outliers, kept = double(r.kept) / r.inliers;
+      std::cout << "[residual_rigidity] test=" << test << " outliers " << 100 * fraction
+                << " %: removed " << 100 * removed << " %, inliers kept " << 100 * kept
+                << " %, refits/frame " << double(r.refits) / trials << " (ML failed "
+                << r.fallbacks << " times, Schonemann used), mean final error "
+                << r.final_error / trials << "\n";
+      EXPECT_GE(removed, 0.95) << test << " " << fraction;
+      // Standalone at 30 % (no rigidity #1 first) the Mahalanobis variant
+      // keeps ~93 %: the early, outlier-biased fits push inliers over 3 sigma.
+      const bool strict = std::string(test) == "per_axis" || fraction < 0.2;
+      EXPECT_GE(kept, strict ? 0.95 : 0.90) << test << " " << fraction;
+    }
+  }
+}
+
+TEST(ResidualRigidity, AfterRigidityTestOne) {
+  // The pipeline order of Doc 6.5 p.1: rigidity #1, fit, ML, rigidity #2.
+  const StereoCamera cam = testing::KittiLikeCamera();
+  auto ml = MakeMlSolver();
+  auto rig = MakeRigidityRejector();
+  auto rej = MakeResidualRigidityRejector();
+  std::mt19937 rng(52);
+  LoopResult r;
+  for (int t = 0; t < 20; ++t) {
+    auto s = testing::MakePair(cam, testing::RandomMotion(0.1, 1.5, &rng),
+                               testing::RandomPointsInView(cam, 100, 3, 30, &rng),
+                               NoiseModel{PixelNoise::kGaussian, 0.5}, &rng);
+    auto is_out = InjectOutliers(&s, cam, 0.3, &rng);
+    std::vector<std::uint8_t> mask = s.inlier;
+    RejectionInput in;
+    in.prev = &s.prev;
+    in.curr = &s.curr;
+    in.camera = &cam;
+    ASSERT_TRUE((*rig)->Reject(in, &mask).ok());
+    RunLoop(**rej, **ml, s, is_out, mask, cam, &r);
+  }
+  const double removed = double(r.removed) / r.outliers, kept = double(r.kept) / r.inliers;
+  std::cout << "[residual_rigidity] after rigidity #1, 30 % outliers: removed " << 100 * removed
+            << " %, inliers kept " << 100 * kept << " %, mean final error " << r.final_error / 20
+            << "\n";
+  EXPECT_GE(removed, 0.98);
+  EXPECT_GE(kept, 0.95);
+}
+
+TEST(ResidualRigidity, WorstOnlyAndFailedMotion) {
+  const StereoCamera cam = testing::KittiLikeCamera();
+  std::mt19937 rng(53);
+  auto s = testing::MakePair(cam, testing::RandomMotion(0.1, 1.5, &rng),
+                             testing::RandomPointsInView(cam, 60, 3, 30, &rng),
+                             NoiseModel{PixelNoise::kGaussian, 0.5}, &rng);
+  auto is_out = InjectOutliers(&s, cam, 0.3, &rng);
+  int n_out = 0;
+  for (bool b : is_out) n_out += b;
+  ASSERT_GE(n_out, 5);
+  MotionEstimate truth;
+  truth.success = true;
+  truth.T_prev_curr = s.T_prev_curr;
+  RejectionInput in;
+  in.prev = &s.prev;
+  in.curr = &s.curr;
+  in.camera = &cam;
+  in.motion = &truth;
+  auto rej = MakeResidualRigidityRejector();
+  ASSERT_EQ((*rej)->phase(), RejectorPhase::kAfterFit);
+  std::vector<std::uint8_t> mask = s.inlier;
+  ASSERT_TRUE((*rej)->Reject(in, &mask).ok());
+  int removed = 0;
+  for (std::size_t i = 0; i < mask.size(); ++i) removed += mask[i] ? 0 : 1;
+  EXPECT_EQ(removed, 1);
+  ResidualRigidityOptions all;
+  all.worst_only = false;
+  mask = s.inlier;
+  ASSERT_TRUE((*MakeResidualRigidityRejector(all))->Reject(in, &mask).ok());
+  int removed_out = 0, removed_in = 0;
+  for (std::size_t i = 0; i < mask.size(); ++i) {
+    if (!mask[i]) (is_out[i] ? removed_out : removed_in)++;
+  }
+  EXPECT_EQ(removed_out, n_out);  // the true motion exposes every gross outlier
+  EXPECT_LE(removed_in, 2);
+  // A failed fit rejects nothing.
+  MotionEstimate failed;
+  in.motion = &failed;
+  mask = s.inlier;
+  ASSERT_TRUE((*rej)->Reject(in, &mask).ok());
+  EXPECT_EQ(mask, s.inlier);
+  // Missing motion is an input error.
+  in.motion = nullptr;
+  EXPECT_FALSE((*rej)->Reject(in, &mask).ok());
+}
+
+}  // namespace
+}  // namespace vo
