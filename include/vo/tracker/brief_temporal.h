@@ -1,0 +1,54 @@
+// Copyright (c) 2026 The vo authors. BSD-3-Clause.
+//
+// Temporal descriptor matching (Johansson 3.6, 3.7.1): the previous frame's
+// stereo features are matched to the current frame's stereo features by BRIEF
+// Hamming distance, linking the four images prev-left, prev-right, curr-left,
+// curr-right: a candidate must lie inside a box (default 50 px, "features are
+// never more than 50 pixels away from its position in the previous frame") in
+// the left AND in the right image, and both the left and the right descriptors
+// must agree (distance <= max_distance each). The cost is the sum of the two
+// distances; the best candidate must pass a ratio test and be the mutual best.
+// Optionally the box is centred on the prediction: p_curr =
+// T_prev_curr_predicted.inverse() * p_prev projected into both images.
+// Output: TemporalMatch {prev, curr}, indices into the stereo vectors. Track
+// ids are propagated by the pipeline, not here.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "vo/config.h"
+#include "vo/tracker.h"
+
+namespace vo {
+
+struct BriefTemporalOptions {
+  double max_displacement = 50.0;  ///< px, box half size in each image (Johansson 3.7.1), > 0
+  int max_distance = 64;           ///< Hamming bits (of 256) per image pair, [0, 256]
+  double ratio = 0.9;              ///< best cost <= ratio * second best; 1 disables, (0, 1]
+  bool mutual = true;              ///< the current feature's best previous one must be this one
+  bool check_right = true;         ///< also require the right images to agree (4-image link)
+  bool use_prediction = true;      ///< centre the box on the predicted projection
+
+  template <class V>
+  void ForEachField(V& v) {
+    v("max_displacement", max_displacement);
+    v("max_distance", max_distance);
+    v("ratio", ratio);
+    v("mutual", mutual);
+    v("check_right", check_right);
+    v("use_prediction", use_prediction);
+  }
+  Status Validate() const {
+    VO_VALIDATE(max_displacement > 0.0, "max_displacement", max_displacement);
+    VO_VALIDATE(max_distance >= 0 && max_distance <= 256, "max_distance", max_distance);
+    VO_VALIDATE(ratio > 0.0 && ratio <= 1.0, "ratio", ratio);
+    return OkStatus();
+  }
+};
+
+/// Creates the "brief_temporal" tracker (TrackerMode::kMatchStereoFeatures).
+StatusOr<std::unique_ptr<Tracker>> MakeBriefTemporalTracker(
+    const BriefTemporalOptions& options = {});
+
+}  // namespace vo

@@ -1,0 +1,150 @@
+// Copyright (c) 2026 The vo authors. BSD-3-Clause.
+//
+// brief_temporal: Johansson 3.6 (match in time within a box) and 3.7.1
+// (geometric verification in time: <= 50 px), linking all four images.
+#include "vo/tracker/brief_temporal.h"
+
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "vo/descriptor/brief.h"
+
+namespace vo {
+namespace internal {
+namespace {
+
+const std::uint8_t* Row(const FeatureSet& set, int index) {
+  return set.descriptors.ptr<std::uint8_t>(index);
+}
+
+Status CheckFrame(const FrameState& f, bool need_right, const char* what) {
+  auto check_set = [&](const FeatureSet& s, const char* side) -> Status {
+    if (s.descriptors.empty()) return OkStatus();
+    if (s.descriptors.cols != kBriefBytes || s.descriptors.type() != CV_8U) {
+      return FailedPreconditionError(std::string("brief_temporal: ") + what + " " + side +
+                                     " descriptors are not 32-byte CV_8U rows");
+    }
+    return OkStatus();
+  };
+  VO_RETURN_IF_ERROR(check_set(f.left_features, "left"));
+  VO_RETURN_IF_ERROR(check_set(f.right_features, "right"));
+  for (std::size_t k = 0; k < f.stereo.size(); ++k) {
+    const StereoFeature& s = f.stereo[k];
+    const bool left_ok = s.left_index >= 0 && s.left_index < f.left_features.descriptors.rows;
+    const bool right_ok = s.right_index >= 0 && s.right_index < f.right_features.descriptors.rows;
+    if (!left_ok || (need_right && !right_ok)) {
+      return FailedPreconditionError(
+          std::string("brief_temporal: ") + what + " stereo feature " + std::to_string(k) +
+          " has no descriptor (left_index " + std::to_string(s.left_index) + ", right_index " +
+          std::to_string(s.right_index) + "; descriptor rows " +
+          std::to_string(f.left_features.descriptors.rows) + "/" +
+          std::to_string(f.right_features.descriptors.rows) + ")");
+    }
+  }
+  return OkStatus();
+}
+
+class BriefTemporalTracker final : public Tracker {
+ public:
+  explicit BriefTemporalTracker(const BriefTemporalOptions& o) : options_(o) {}
+  std::string name() const override { return "brief_temporal"; }
+  void WriteOptions(cv::FileStorage* fs) const override { vo::WriteOptions(options_, fs); }
+  TrackerMode mode() const override { return TrackerMode::kMatchStereoFeatures; }
+  bool NeedsDescriptors() const override { return true; }
+
+ private:
+  Status DoTrack(const TrackingInput& input, TrackingOutput* out) override {
+    const FrameState& prev = *input.prev;
+    const FrameState& curr = *input.curr;
+    const StereoCamera& cam = *input.camera;
+    const bool right = options_.check_right;
+    VO_RETURN_IF_ERROR(CheckFrame(prev, right, "previous frame"));
+    VO_RETURN_IF_ERROR(CheckFrame(curr, right, "current frame"));
+    const int np = static_cast<int>(prev.stereo.size());
+    const int nc = static_cast<int>(curr.stereo.size());
+    if (np == 0 || nc == 0) return OkStatus();
+
+    // Box centres: the previous positions, or their predicted projections.
+    const Eigen::Isometry3d T_curr_prev = input.T_prev_curr_predicted.inverse();
+    std::vector<Eigen::Vector2d> cl(np), cr(np);
+    for (int i = 0; i < np; ++i) {
+      const StereoFeature& s = prev.stereo[i];
+      cl[i] = s.left.uv;
+      cr[i] = s.right.uv;
+      if (options_.use_prediction) {
+        const Eigen::Vector3d p = T_curr_prev * s.p_cam;
+        if (p.z() > 1e-6 && p.allFinite()) {
+          // Shift the measured position by the predicted image motion of p_cam
+          // (keeps the measurement's sub-pixel offset from the corrected point).
+          cl[i] += cam.ProjectLeft(p) - cam.ProjectLeft(s.p_cam);
+          cr[i] += cam.ProjectRight(p) - cam.ProjectRight(s.p_cam);
+        }
+      }
+    }
+    constexpr int kNone = std::numeric_limits<int>::max();
+    std::vector<int> best_j(np, -1), best_cost(np, kNone), second_cost(np, kNone);
+    std::vector<int> best_i_for_j(nc, -1), best_cost_for_j(nc, kNone);
+    const double box = options_.max_displacement;
+    for (int i = 0; i < np; ++i) {
+      const StereoFeature& a = prev.stereo[i];
+      const std::uint8_t* al = Row(prev.left_features, a.left_index);
+      const std::uint8_t* ar = right ? Row(prev.right_features, a.right_index) : nullptr;
+      for (int j = 0; j < nc; ++j) {
+        const StereoFeature& b = curr.stereo[j];
+        if (std::abs(b.left.uv.x() - cl[i].x()) > box || std::abs(b.left.uv.y() - cl[i].y()) > box) {
+          continue;
+        }
+        if (right && (std::abs(b.right.uv.x() - cr[i].x()) > box ||
+                      std::abs(b.right.uv.y() - cr[i].y()) > box)) {
+          continue;
+        }
+        const int dl = HammingDistance(al, Row(curr.left_features, b.left_index));
+        if (dl > options_.max_distance) continue;
+        int cost = dl;
+        if (right) {
+          const int dr = HammingDistance(ar, Row(curr.right_features, b.right_index));
+          if (dr > options_.max_distance) continue;
+          cost += dr;
+        }
+        if (cost < best_cost[i]) {
+          second_cost[i] = best_cost[i];
+          best_cost[i] = cost;
+          best_j[i] = j;
+        } else if (cost < second_cost[i]) {
+          second_cost[i] = cost;
+        }
+        if (cost < best_cost_for_j[j]) {
+          best_cost_for_j[j] = cost;
+          best_i_for_j[j] = i;
+        }
+      }
+    }
+    for (int i = 0; i < np; ++i) {
+      const int j = best_j[i];
+      if (j < 0) continue;
+      if (options_.ratio < 1.0 && second_cost[i] != kNone &&
+          best_cost[i] > options_.ratio * second_cost[i]) {
+        continue;
+      }
+      if (options_.mutual && best_i_for_j[j] != i) continue;
+      TemporalMatch m;
+      m.prev = i;
+      m.curr = j;
+      out->matches.push_back(m);
+    }
+    return OkStatus();
+  }
+
+  BriefTemporalOptions options_;
+};
+
+}  // namespace
+}  // namespace internal
+
+StatusOr<std::unique_ptr<Tracker>> MakeBriefTemporalTracker(const BriefTemporalOptions& options) {
+  VO_RETURN_IF_ERROR(options.Validate());
+  return std::unique_ptr<Tracker>(std::make_unique<internal::BriefTemporalTracker>(options));
+}
+
+}  // namespace vo

@@ -1,0 +1,339 @@
+// vo-test-libs: vo_core vo_tracker_brief_temporal vo_outlier_rejector_ransac_f vo_stereo_matcher_brief_stereo vo_geometry_triangulation vo_detector_fast_grid vo_detector_brief
+// Copyright (c) 2026 The vo authors. BSD-3-Clause.
+#include "vo/tracker/brief_temporal.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "vo/descriptor/brief.h"
+#include "vo/detector/fast_grid.h"
+#include "vo/outlier_rejector/ransac_f.h"
+#include "vo/stereo_matcher/brief_stereo.h"
+
+namespace vo {
+namespace {
+
+StereoCamera Cam() {
+  StereoCamera c;
+  c.fx = c.fy = 500;
+  c.cx = 320;
+  c.cy = 240;
+  c.baseline = 0.5;
+  c.width = 640;
+  c.height = 480;
+  return c;
+}
+
+// Synthetic frames without images' features: every 3-D point carries a random
+// descriptor; the current observation flips `flips` random bits of it.
+struct World {
+  std::vector<Eigen::Vector3d> points;
+  std::vector<cv::Mat> desc;  // 1 x 32 each
+};
+
+World MakeWorld(int n, unsigned seed) {
+  World w;
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> ux(-6, 6), uy(-4, 4), uz(6, 30);
+  for (int i = 0; i < n; ++i) {
+    w.points.emplace_back(ux(rng), uy(rng), uz(rng));
+    cv::Mat d(1, kBriefBytes, CV_8U);
+    for (int k = 0; k < kBriefBytes; ++k) d.at<std::uint8_t>(0, k) = static_cast<std::uint8_t>(rng());
+    w.desc.push_back(d);
+  }
+  return w;
+}
+
+// Observes the world from a camera at T_ref_cam; `order` permutes the stereo
+// vector so indices differ between frames.
+void Observe(const World& w, const Eigen::Isometry3d& T_ref_cam, int flips, unsigned seed,
+             FrameState* f, std::vector<int>* point_of) {
+  const StereoCamera cam = Cam();
+  std::mt19937 rng(seed);
+  f->left_pyramid = {cv::Mat(480, 640, CV_8U, cv::Scalar(0))};
+  f->right_pyramid = {cv::Mat(480, 640, CV_8U, cv::Scalar(0))};
+  f->ClearFeatures();
+  point_of->clear();
+  std::vector<int> order(w.points.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+  std::shuffle(order.begin(), order.end(), rng);
+  cv::Mat dl(0, kBriefBytes, CV_8U), dr(0, kBriefBytes, CV_8U);
+  for (int i : order) {
+    const Eigen::Vector3d p = T_ref_cam.inverse() * w.points[i];
+    if (p.z() < 1.0) continue;
+    const Eigen::Vector2d l = cam.ProjectLeft(p), r = cam.ProjectRight(p);
+    if (l.x() < 0 || l.x() > 639 || r.x() < 0 || l.y() < 0 || l.y() > 479) continue;
+    cv::Mat a = w.desc[i].clone(), b = w.desc[i].clone();
+    for (int k = 0; k < flips; ++k) {
+      a.at<std::uint8_t>(0, rng() % 32) ^= static_cast<std::uint8_t>(1u << (rng() % 8));
+      b.at<std::uint8_t>(0, rng() % 32) ^= static_cast<std::uint8_t>(1u << (rng() % 8));
+    }
+    StereoFeature s;
+    s.left.uv = l;
+    s.right.uv = r;
+    s.p_cam = p;
+    s.left_index = static_cast<int>(f->left_features.size());
+    s.right_index = static_cast<int>(f->right_features.size());
+    f->left_features.features.push_back(s.left);
+    f->right_features.features.push_back(s.right);
+    dl.push_back(a);
+    dr.push_back(b);
+    f->stereo.push_back(s);
+    point_of->push_back(i);
+  }
+  f->left_features.descriptors = dl;
+  f->right_features.descriptors = dr;
+}
+
+std::unique_ptr<Tracker> Make(const BriefTemporalOptions& o = {}) {
+  auto t = MakeBriefTemporalTracker(o);
+  EXPECT_TRUE(t.ok()) << t.status().ToString();
+  return std::move(t).value();
+}
+
+TEST(BriefTemporal, MatchesSmallMotionAndUsesPrediction) {
+  const World w = MakeWorld(400, 1);
+  FrameState prev, curr;
+  std::vector<int> pp, pc;
+  Eigen::Isometry3d T_prev_curr = Eigen::Isometry3d::Identity();
+  T_prev_curr.translation() = Eigen::Vector3d(0.05, 0, 0.3);
+  Observe(w, Eigen::Isometry3d::Identity(), 0, 2, &prev, &pp);
+  Observe(w, T_prev_curr, 10, 3, &curr, &pc);
+  const StereoCamera cam = Cam();
+  auto tr = Make();
+  EXPECT_EQ(tr->name(), "brief_temporal");
+  EXPECT_EQ(tr->mode(), TrackerMode::kMatchStereoFeatures);
+  EXPECT_TRUE(tr->NeedsDescriptors());
+  TrackingInput in;
+  in.prev = &prev;
+  in.curr = &curr;
+  in.camera = &cam;
+  TrackingOutput out;
+  ASSERT_TRUE(tr->Track(in, &out).ok());
+  int correct = 0;
+  for (const TemporalMatch& m : out.matches) correct += pp[m.prev] == pc[m.curr];
+  std::printf("small motion: %zu matches, %d correct (of %zu prev)\n", out.matches.size(), correct,
+              prev.stereo.size());
+  EXPECT_GT(out.matches.size(), 0.8 * prev.stereo.size());
+  EXPECT_EQ(correct, static_cast<int>(out.matches.size()));
+
+  // A 2.5 m sideways motion moves features by fx 2.5 / Z = 1250 / Z px, > 50 px
+  // for Z < 25 m: without a prediction those are out of the box; with the
+  // true motion as prediction they are found.
+  Eigen::Isometry3d T_big = Eigen::Isometry3d::Identity();
+  T_big.translation() = Eigen::Vector3d(2.5, 0, 0);
+  Observe(w, T_big, 10, 4, &curr, &pc);
+  int common = 0;
+  for (int a : pp) common += std::count(pc.begin(), pc.end(), a) > 0;
+  BriefTemporalOptions o;
+  o.use_prediction = false;
+  auto blind = Make(o);
+  ASSERT_TRUE(blind->Track(in, &out).ok());
+  int blind_correct = 0;
+  for (const TemporalMatch& m : out.matches) {
+    blind_correct += pp[m.prev] == pc[m.curr];
+    // Nothing outside the 50 px box (Johansson 3.7.1) is ever matched.
+    EXPECT_LE((prev.stereo[m.prev].left.uv - curr.stereo[m.curr].left.uv).lpNorm<Eigen::Infinity>(), 50.0);
+  }
+  const std::size_t blind_n = out.matches.size();
+  in.T_prev_curr_predicted = T_big;
+  in.prediction_source = "prior";
+  ASSERT_TRUE(tr->Track(in, &out).ok());
+  int pred_correct = 0;
+  for (const TemporalMatch& m : out.matches) pred_correct += pp[m.prev] == pc[m.curr];
+  std::printf("2.5 m sideways: %d points in both frames; blind %zu matches (%d correct), "
+              "predicted %zu (%d correct)\n",
+              common, blind_n, blind_correct, out.matches.size(), pred_correct);
+  ASSERT_GT(common, 100);
+  EXPECT_LT(blind_correct, 0.3 * common);  // only the far points (Z > 25 m) move < 50 px
+  EXPECT_GT(pred_correct, 0.8 * common);
+  EXPECT_EQ(pred_correct, static_cast<int>(out.matches.size()));
+}
+
+TEST(BriefTemporal, RightImagesMustAgree) {
+  const World w = MakeWorld(300, 5);
+  FrameState prev, curr;
+  std::vector<int> pp, pc;
+  Observe(w, Eigen::Isometry3d::Identity(), 0, 6, &prev, &pp);
+  Observe(w, Eigen::Isometry3d::Identity(), 5, 7, &curr, &pc);
+  // Corrupt the right descriptors of the current frame: with check_right the
+  // four-image link fails, without it the left images alone still match.
+  cv::Mat& dr = curr.right_features.descriptors;
+  for (int r = 0; r < dr.rows; ++r) {
+    for (int k = 0; k < kBriefBytes; ++k) dr.at<std::uint8_t>(r, k) ^= 0x5A;
+  }
+  const StereoCamera cam = Cam();
+  TrackingInput in;
+  in.prev = &prev;
+  in.curr = &curr;
+  in.camera = &cam;
+  TrackingOutput out;
+  auto tr = Make();
+  ASSERT_TRUE(tr->Track(in, &out).ok());
+  EXPECT_EQ(out.matches.size(), 0u);
+  BriefTemporalOptions o;
+  o.check_right = false;
+  auto left_only = Make(o);
+  ASSERT_TRUE(left_only->Track(in, &out).ok());
+  EXPECT_GT(out.matches.size(), 0.8 * prev.stereo.size());
+}
+
+TEST(BriefTemporal, InputErrors) {
+  const World w = MakeWorld(50, 8);
+  FrameState prev, curr;
+  std::vector<int> pp, pc;
+  Observe(w, Eigen::Isometry3d::Identity(), 0, 9, &prev, &pp);
+  Observe(w, Eigen::Isometry3d::Identity(), 0, 10, &curr, &pc);
+  const StereoCamera cam = Cam();
+  TrackingInput in;
+  in.prev = &prev;
+  in.curr = &curr;
+  in.camera = &cam;
+  TrackingOutput out;
+  auto tr = Make();
+  curr.stereo[3].left_index = 999;
+  EXPECT_FALSE(tr->Track(in, &out).ok());
+  curr.stereo[3].left_index = 0;
+  curr.left_features.descriptors.release();
+  EXPECT_FALSE(tr->Track(in, &out).ok());
+  curr.stereo.clear();
+  curr.left_features.clear();
+  EXPECT_TRUE(tr->Track(in, &out).ok());
+  EXPECT_TRUE(out.matches.empty());
+  BriefTemporalOptions bad;
+  bad.ratio = 0;
+  EXPECT_FALSE(MakeBriefTemporalTracker(bad).ok());
+}
+
+// ---- KITTI 06 frames 0 -> 1: detector + stereo + tracker + RANSAC-F ----
+
+std::string DataDir() {
+  const char* env = std::getenv("VO_DATA_DIR");
+  return env ? std::string(env) : std::string(VO_SOURCE_DIR) + "/../shared/data";
+}
+
+bool ReadRows(const std::string& file, int row, double out[12], const char* key) {
+  std::ifstream in(file);
+  std::string line;
+  int k = 0;
+  while (std::getline(in, line)) {
+    std::istringstream is(line);
+    if (key) {
+      std::string name;
+      is >> name;
+      if (name != key) continue;
+    } else if (k++ != row) {
+      continue;
+    }
+    for (int i = 0; i < 12; ++i) is >> out[i];
+    return static_cast<bool>(is);
+  }
+  return false;
+}
+
+TEST(BriefTemporal, KittiFrames0To1WithRansacF) {
+  const std::string dir = DataDir() + "/kitti-06-000-050";
+  if (!std::filesystem::exists(dir + "/image_0/000001.png")) GTEST_SKIP() << "needs " << dir;
+  double P0[12], P1[12], G0[12], G1[12];
+  ASSERT_TRUE(ReadRows(dir + "/calib.txt", 0, P0, "P0:"));
+  ASSERT_TRUE(ReadRows(dir + "/calib.txt", 0, P1, "P1:"));
+  ASSERT_TRUE(ReadRows(dir + "/poses.txt", 0, G0, nullptr));
+  ASSERT_TRUE(ReadRows(dir + "/poses.txt", 1, G1, nullptr));
+  auto pose = [](const double g[12]) {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() << g[0], g[1], g[2], g[4], g[5], g[6], g[8], g[9], g[10];
+    T.translation() << g[3], g[7], g[11];
+    return T;
+  };
+  const Eigen::Isometry3d T_prev_curr_gt = pose(G0).inverse() * pose(G1);
+
+  auto det = MakeFastGridDetector();
+  auto sm = MakeBriefStereoMatcher();
+  ASSERT_TRUE(det.ok() && sm.ok());
+  StereoCamera cam;
+  FrameState frames[2];
+  for (int k = 0; k < 2; ++k) {
+    char name[32];
+    std::snprintf(name, sizeof(name), "/%06d.png", k);
+    const cv::Mat l = cv::imread(dir + "/image_0" + name, cv::IMREAD_GRAYSCALE);
+    const cv::Mat r = cv::imread(dir + "/image_1" + name, cv::IMREAD_GRAYSCALE);
+    ASSERT_FALSE(l.empty() || r.empty());
+    cam.fx = P0[0];
+    cam.cx = P0[2];
+    cam.fy = P0[5];
+    cam.cy = P0[6];
+    cam.baseline = -P1[3] / P1[0];
+    cam.width = l.cols;
+    cam.height = l.rows;
+    FrameState& f = frames[k];
+    f.left_pyramid = {l};
+    f.right_pyramid = {r};
+    const int warm = k == 0 ? 4 : 1;  // frame 0: let the thresholds settle
+    for (int i = 0; i < warm; ++i) {
+      ASSERT_TRUE((*det)->Detect({l}, ImageSide::kLeft, {}, &f.left_features).ok());
+      ASSERT_TRUE((*det)->Detect({r}, ImageSide::kRight, {}, &f.right_features).ok());
+    }
+    ASSERT_TRUE((*sm)->Match(f, cam, f.left_features, &f.stereo).ok());
+  }
+  auto rej = MakeRansacFRejector();
+  ASSERT_TRUE(rej.ok());
+  for (const bool predicted : {false, true}) {
+    auto tr = Make();
+    TrackingInput in;
+    in.prev = &frames[0];
+    in.curr = &frames[1];
+    in.camera = &cam;
+    if (predicted) in.T_prev_curr_predicted = T_prev_curr_gt;
+    TrackingOutput out;
+    auto t0 = std::chrono::steady_clock::now();
+    ASSERT_TRUE(tr->Track(in, &out).ok());
+    const double track_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    std::vector<StereoFeature> p, c;
+    for (const TemporalMatch& m : out.matches) {
+      p.push_back(frames[0].stereo[m.prev]);
+      c.push_back(frames[1].stereo[m.curr]);
+    }
+    std::vector<std::uint8_t> mask(p.size(), 1);
+    RejectionInput rin{&p, &c, &cam, nullptr};
+    t0 = std::chrono::steady_clock::now();
+    ASSERT_TRUE((*rej)->Reject(rin, &mask).ok());
+    const double rej_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    // Agreement with the ground-truth motion: reproject the current 3-D point
+    // into the previous left image.
+    int good_matches = 0, good_inliers = 0, inliers = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const Eigen::Vector3d q = T_prev_curr_gt * c[i].p_cam;
+      const bool good = q.z() > 0 && (cam.ProjectLeft(q) - p[i].left.uv).norm() < 3.0;
+      good_matches += good;
+      inliers += mask[i];
+      good_inliers += good && mask[i];
+    }
+    const auto& st = dynamic_cast<const RansacFDiagnostics*>(rej->get())->stats();
+    std::printf("KITTI 0->1 (%s box): stereo %zu / %zu, temporal matches %zu (%d agree with GT "
+                "< 3 px), RANSAC-F inliers %d (%d agree; per combination %d %d %d %d), "
+                "track %.2f ms, ransac %.2f ms\n",
+                predicted ? "GT-predicted" : "identity", frames[0].stereo.size(),
+                frames[1].stereo.size(), p.size(), good_matches, inliers, good_inliers,
+                st.inliers[0], st.inliers[1], st.inliers[2], st.inliers[3], track_ms, rej_ms);
+    EXPECT_GT(inliers, 50);
+    EXPECT_GE(static_cast<double>(good_inliers) / inliers,
+              static_cast<double>(good_matches) / p.size()) << "RANSAC-F must not make it worse";
+    // Mismatches ALONG epipolar lines cannot be seen by any F test; the GT
+    // check also suffers from the depth error of far points. Measured: ~90%.
+    EXPECT_GT(static_cast<double>(good_inliers) / inliers, 0.85);
+  }
+}
+
+}  // namespace
+}  // namespace vo
