@@ -121,7 +121,7 @@ Texture Texture::Generate(int size, std::uint64_t seed) {
 
 float Texture::SampleLevel(int l, double x, double y) const {
   const cv::Mat& m = mips_[l];
-  const int n = m.rows, mask = n - 1;
+  const int mask = m.rows - 1;
   const double scale = 1.0 / static_cast<double>(1 << l);
   const double xl = (x + 0.5) * scale - 0.5, yl = (y + 0.5) * scale - 0.5;
   const double fx0 = std::floor(xl), fy0 = std::floor(yl);
@@ -131,21 +131,34 @@ float Texture::SampleLevel(int l, double x, double y) const {
   const int ix = static_cast<int>(static_cast<long long>(fx0) & mask);
   const int iy = static_cast<int>(static_cast<long long>(fy0) & mask);
   const int ix1 = (ix + 1) & mask, iy1 = (iy + 1) & mask;
-  const float* r0 = m.ptr<float>(iy);
-  const float* r1 = m.ptr<float>(iy1);
+  const float* data = reinterpret_cast<const float*>(m.data);
+  const std::size_t stride = static_cast<std::size_t>(m.cols);
+  const float* r0 = data + iy * stride;
+  const float* r1 = data + iy1 * stride;
   const float a = r0[ix] + (r0[ix1] - r0[ix]) * ax;
   const float b = r1[ix] + (r1[ix1] - r1[ix]) * ax;
   return a + (b - a) * ay;
 }
 
+namespace {
+// log2 for mip selection: exponent plus a quadratic fit of log2 on the
+// mantissa in [1, 2) (error < 0.01 levels, far below what blending can show).
+inline float FastLog2(float x) {
+  int e;
+  const float m = std::frexp(x, &e) * 2.0f;  // [1, 2)
+  return static_cast<float>(e - 2) + (-0.34484843f * m + 2.02466578f) * m - 0.67487759f;
+}
+}  // namespace
+
 float Texture::Sample(double x, double y, double footprint) const {
   if (!(footprint > 1.0)) return SampleLevel(0, x, y);
-  const double lambda = std::log2(footprint);
+  const float lambda = FastLog2(static_cast<float>(footprint));
   const int last = levels() - 1;
   if (lambda >= last) return SampleLevel(last, x, y);
-  const int l0 = static_cast<int>(lambda);
-  const float f = static_cast<float>(lambda - l0);
+  const int l0 = std::max(0, static_cast<int>(lambda));
+  const float f = std::clamp(lambda - l0, 0.0f, 1.0f);
   const float a = SampleLevel(l0, x, y);
+  if (f < 1.0f / 64) return a;
   const float b = SampleLevel(l0 + 1, x, y);
   return a + (b - a) * f;
 }
@@ -254,7 +267,22 @@ struct ViewQuad {
   Eigen::Vector3d o, u, v, n;  // camera frame
   double c;                    // n . p = c on the plane
   int x0, x1, y0, y1;          // pixel bounding box (inclusive)
+  int nv;                      // projected (clipped) polygon, convex
+  double pu[8], pv[8];
 };
+
+// A table of standard normal samples: pixel noise needs speed, not tails
+// beyond ~4.5 sigma; indexing it with 16 random bits is ~10x faster than
+// Box-Muller per pixel and just as deterministic.
+const std::vector<float>& GaussianTable() {
+  static const std::vector<float> table = [] {
+    std::vector<float> t(1 << 16);
+    internal::Rng rng(0x5eed);
+    for (float& v : t) v = static_cast<float>(rng.Gaussian());
+    return t;
+  }();
+  return table;
+}
 
 constexpr double kNear = 0.02;
 
@@ -315,9 +343,12 @@ Status RenderView(const World& world, const StereoCamera& cam_in,
     }
     if (nc < 3) continue;
     double umin = 1e30, umax = -1e30, vmin = 1e30, vmax = -1e30;
+    v.nv = nc;
     for (int k = 0; k < nc; ++k) {
       const double pu = fx * clipped[k].x() / clipped[k].z() + cx;
       const double pv = fy * clipped[k].y() / clipped[k].z() + cy;
+      v.pu[k] = pu;
+      v.pv[k] = pv;
       umin = std::min(umin, pu);
       umax = std::max(umax, pu);
       vmin = std::min(vmin, pv);
@@ -333,15 +364,41 @@ Status RenderView(const World& world, const StereoCamera& cam_in,
   }
 
   // 2. Visibility: per pixel, nearest ray-plane hit inside the rectangle.
-  cv::Mat zbuf(H, W, CV_32F, cv::Scalar(std::numeric_limits<float>::infinity()));
-  cv::Mat qbuf(H, W, CV_32S, cv::Scalar(-1));
-  cv::Mat sbuf(H, W, CV_32F), tbuf(H, W, CV_32F);
+  // Per-thread scratch buffers: re-allocating ~8 MB per view costs more in
+  // page faults than the ray casting itself.
+  thread_local cv::Mat zbuf, qbuf, sbuf, tbuf, radiance;
+  zbuf.create(H, W, CV_32F);
+  zbuf.setTo(cv::Scalar(std::numeric_limits<float>::infinity()));
+  qbuf.create(H, W, CV_32S);
+  qbuf.setTo(cv::Scalar(-1));
+  sbuf.create(H, W, CV_32F);
+  tbuf.create(H, W, CV_32F);
+  radiance.create(H, W, CV_32F);
   const double ifx = 1.0 / fx, ify = 1.0 / fy;
   for (std::size_t k = 0; k < vq.size(); ++k) {
     const ViewQuad& v = vq[k];
     const Quad& q = quads[v.index];
     const double uo = v.u.dot(v.o), vo = v.v.dot(v.o);
     for (int r = v.y0; r <= v.y1; ++r) {
+      // Column span of the convex polygon on this row (+-1 px margin; the
+      // exact inside test below decides).
+      double smin = 1e30, smax = -1e30;
+      for (int k = 0; k < v.nv; ++k) {
+        const int k1 = (k + 1) % v.nv;
+        const double va = v.pv[k], vb = v.pv[k1];
+        if ((va - r) * (vb - r) > 0) continue;
+        if (va == vb) {
+          smin = std::min({smin, v.pu[k], v.pu[k1]});
+          smax = std::max({smax, v.pu[k], v.pu[k1]});
+          continue;
+        }
+        const double uu = v.pu[k] + (r - va) * (v.pu[k1] - v.pu[k]) / (vb - va);
+        smin = std::min(smin, uu);
+        smax = std::max(smax, uu);
+      }
+      // Rows just outside the vertex range still get the bounding box.
+      const int c0 = smin <= smax ? std::max(v.x0, static_cast<int>(std::floor(smin)) - 1) : v.x0;
+      const int c1 = smin <= smax ? std::min(v.x1, static_cast<int>(std::ceil(smax)) + 1) : v.x1;
       const double dy = (r - cy) * ify;
       // n.d, u.d, v.d are affine in the column: a + b * col.
       const double n_a = v.n.y() * dy + v.n.z() - v.n.x() * cx * ifx, n_b = v.n.x() * ifx;
@@ -351,7 +408,7 @@ Status RenderView(const World& world, const StereoCamera& cam_in,
       int* qr = qbuf.ptr<int>(r);
       float* sr = sbuf.ptr<float>(r);
       float* tr2 = tbuf.ptr<float>(r);
-      for (int col = v.x0; col <= v.x1; ++col) {
+      for (int col = c0; col <= c1; ++col) {
         const double nd = n_a + n_b * col;
         const double Z = v.c / nd;
         if (!(Z > kNear) || Z >= zr[col]) continue;
@@ -368,7 +425,6 @@ Status RenderView(const World& world, const StereoCamera& cam_in,
   }
 
   // 3. Shading (once per pixel) with the mip level from the footprint.
-  cv::Mat radiance(H, W, CV_32F);
   const float sky = world.sky();
   for (int r = 0; r < H; ++r) {
     const double dy = (r - cy) * ify;
@@ -392,9 +448,8 @@ Status RenderView(const World& world, const StereoCamera& cam_in,
       out[col] = world.Shade(v.index, sr[col], tr2[col], mpp);
     }
   }
-  cv::Mat img = radiance;
-  img.convertTo(img, CV_32F, 255.0 * options.gain, options.exposure);
-  cv::Mat z = zbuf;
+  cv::Mat img;
+  radiance.convertTo(img, CV_32F, 255.0 * options.gain, options.exposure);
   if (ss > 1) {
     cv::resize(img, img, cv::Size(cam_in.width, cam_in.height), 0, 0, cv::INTER_AREA);
   }
@@ -404,9 +459,16 @@ Status RenderView(const World& world, const StereoCamera& cam_in,
   }
   if (options.noise_sigma > 0) {
     Rng rng(noise_seed);
+    const std::vector<float>& table = GaussianTable();
+    const float sigma = static_cast<float>(options.noise_sigma);
     for (int r = 0; r < img.rows; ++r) {
       float* p = img.ptr<float>(r);
-      for (int c = 0; c < img.cols; ++c) p[c] += static_cast<float>(options.noise_sigma * rng.Gaussian());
+      for (int c = 0; c < img.cols; c += 4) {
+        std::uint64_t bits = rng.Next();  // four 16-bit table indices
+        for (int k = c; k < std::min(c + 4, img.cols); ++k, bits >>= 16) {
+          p[k] += sigma * table[bits & 0xffff];
+        }
+      }
     }
   }
   img.convertTo(*image, CV_8U);  // rounds and saturates
