@@ -122,6 +122,12 @@ Status BriefExtractor::Compute(const cv::Mat& image, std::vector<Feature2D>* fea
   return OkStatus();
 }
 
+// The portable x86-64 baseline has no POPCNT instruction, so GCC/Clang would
+// emit a bit-twiddling popcount; target_clones adds a POPCNT version chosen at
+// load time (ifunc) when the CPU has it. Same result either way.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__linux__)
+__attribute__((target_clones("popcnt", "default")))
+#endif
 int HammingDistance(const std::uint8_t* a, const std::uint8_t* b) {
   std::uint64_t x[4], y[4];
   std::memcpy(x, a, sizeof(x));
