@@ -111,9 +111,9 @@ Poses DriveTrajectory(int frames, double mpf, std::uint64_t seed) {
     const double ds = mpf * (1.0 + 0.1 * std::sin(2 * M_PI * i / 150.0 + ph3) - 0.1 * std::sin(ph3));
     const int sub = 10;
     for (int k = 0; k < sub; ++k) {
-      // Curvature (1/m): gentle, radius >= ~70 m, zero-mean; 0 at the start.
-      const double kappa = 0.010 * (std::sin(2 * M_PI * s / 260.0 + ph1) - std::sin(ph1)) +
-                           0.004 * (std::sin(2 * M_PI * s / 97.0 + ph2) - std::sin(ph2));
+      // Curvature (1/m): gentle and zero-mean, |kappa| <= 0.009 (radius >= ~110 m).
+      const double kappa = 0.006 * std::sin(2 * M_PI * s / 260.0 + ph1) +
+                           0.003 * std::sin(2 * M_PI * s / 97.0 + ph2);
       heading += kappa * ds / sub;
       pos += ds / sub * Eigen::Vector3d(std::sin(heading), 0, std::cos(heading));
       s += ds / sub;

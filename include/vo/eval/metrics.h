@@ -113,7 +113,8 @@ Eigen::Isometry3d AlignSE3(const std::vector<Eigen::Vector3d>& est,
                            const std::vector<Eigen::Vector3d>& gt);
 
 /// Wilson-Hilferty approximation of the chi-square p-quantile with `dof`
-/// degrees of freedom (relative error < 1e-3 for dof >= 6 in 0.01..0.99).
+/// degrees of freedom (p in (0, 1), else NaN). Error for p = 0.025 / 0.975:
+/// -0.03 / +0.00 at dof 6 (2.5 % low at the lower tail), < 0.01 at dof 600.
 double ChiSquareQuantile(double p, double dof);
 
 struct NeesResult {

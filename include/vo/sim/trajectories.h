@@ -39,12 +39,12 @@ Poses FreeTrajectory(int frames = 121);
 /// x = -0.1421 m, |z| = 0.5414 m; his z axis points backwards).
 Poses Johansson6Trajectory();
 /// Car-like drive at ~`metres_per_frame` (10 Hz KITTI: ~1 m/frame) with gentle
-/// curves (radius >= ~70 m), speed variation +-10 % and pitch/roll of a few
+/// curves (radius >= ~110 m), speed variation +-10 % and pitch/roll of a few
 /// tenths of a degree; default 551 frames ≈ 550 m.
 Poses DriveTrajectory(int frames = 551, double metres_per_frame = 1.0, std::uint64_t seed = 1);
 
 /// By name: still rotate90 forward sideways free johansson6 drive. frames < 0
-/// → default length (ignored for johansson6, whose length is fixed).
+/// → default length (johansson6 has 151 poses; a smaller frames truncates it).
 StatusOr<Poses> MakeTrajectory(const std::string& name, int frames = -1, std::uint64_t seed = 1);
 
 /// Sum of |t_{i+1} - t_i| (metres).
