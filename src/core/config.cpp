@@ -2,6 +2,7 @@
 #include "vo/config.h"
 
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 
@@ -15,16 +16,26 @@ ConfigNode::ConfigNode(std::shared_ptr<cv::FileStorage> storage, cv::FileNode no
 namespace {
 
 StatusOr<ConfigNode> OpenStorage(const std::string& source, int flags,
-                                 const std::string& name) {
+                                 const std::string& name, int added_lines) {
   auto storage = std::make_shared<cv::FileStorage>();
   try {
     if (!storage->open(source, flags)) {
       return InvalidArgumentError(name + ": cannot be parsed as YAML");
     }
   } catch (const cv::Exception& e) {
-    // OpenCV reports the parse error with its own line information.
-    std::string what = e.err.empty() ? e.what() : e.err;
-    return InvalidArgumentError(name + ": YAML syntax error: " + what);
+    // OpenCV's parser puts "(<line>): <what>" into the function field; report
+    // the line of the user's file (we may have prepended a YAML directive).
+    std::string where = e.func;
+    std::string message = e.err;
+    if (where.size() > 2 && where[0] == '(') {
+      const auto close = where.find("): ");
+      if (close != std::string::npos) {
+        const int line = std::atoi(where.substr(1, close - 1).c_str()) - added_lines;
+        return InvalidArgumentError(name + ":" + std::to_string(line) +
+                                    ": YAML syntax error: " + where.substr(close + 3));
+      }
+    }
+    return InvalidArgumentError(name + ": YAML syntax error: " + message + " " + where);
   }
   cv::FileNode root = storage->root();
   return ConfigNode(storage, root, name, "");
@@ -43,9 +54,13 @@ StatusOr<ConfigNode> ConfigNode::LoadFile(const std::string& path) {
 StatusOr<ConfigNode> ConfigNode::LoadString(const std::string& yaml,
                                             const std::string& name) {
   std::string text = yaml;
+  int added = 0;
   // cv::FileStorage wants the "%YAML:1.0" directive; accept plain YAML too.
-  if (text.rfind("%YAML", 0) != 0) text = "%YAML:1.0\n---\n" + text;
-  return OpenStorage(text, cv::FileStorage::READ | cv::FileStorage::MEMORY, name);
+  if (text.rfind("%YAML", 0) != 0) {
+    text = "%YAML:1.0\n---\n" + text;
+    added = 2;
+  }
+  return OpenStorage(text, cv::FileStorage::READ | cv::FileStorage::MEMORY, name, added);
 }
 
 bool ConfigNode::empty() const { return node_.empty() || node_.isNone(); }

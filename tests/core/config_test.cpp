@@ -73,6 +73,10 @@ TEST(Config, OutOfRangeNamesFileKeyAndRule) {
 
 TEST(Config, SyntaxErrorAndMissingFileAreErrors) {
   EXPECT_FALSE(ConfigNode::LoadString("opts: { cells: [1, 2\n", "bad.yaml").ok());
+  auto bad = ConfigNode::LoadString("a: 1\nb:\n  - { name: x, mode: 3d }\n", "bad.yaml");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("bad.yaml:3: YAML syntax error"), std::string::npos)
+      << bad.status().message();
   auto missing = ConfigNode::LoadFile("/nonexistent/vo.yaml");
   ASSERT_FALSE(missing.ok());
   EXPECT_NE(missing.status().message().find("/nonexistent/vo.yaml"), std::string::npos);
