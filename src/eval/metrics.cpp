@@ -1,6 +1,7 @@
 // Copyright (c) 2026 The vo authors. BSD-3-Clause.
 #include "vo/eval/metrics.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -68,9 +69,53 @@ Eigen::Isometry3d AlignSE3(const std::vector<Eigen::Vector3d>& est,
   return T;
 }
 
-StatusOr<Evaluation> Evaluate(const std::vector<Eigen::Isometry3d>& gt,
-                              const std::vector<Eigen::Isometry3d>& est,
+Status AssociateByTime(const std::vector<double>& t_gt, const std::vector<Eigen::Isometry3d>& gt,
+                       const std::vector<double>& t_est,
+                       const std::vector<Eigen::Isometry3d>& est, double max_dt_s,
+                       std::vector<Eigen::Isometry3d>* gt_out,
+                       std::vector<Eigen::Isometry3d>* est_out) {
+  if (t_gt.size() != gt.size() || t_est.size() != est.size()) {
+    return InvalidArgumentError("AssociateByTime: timestamp and pose counts differ");
+  }
+  gt_out->clear();
+  est_out->clear();
+  // Sorted GT times for a binary search.
+  std::vector<std::size_t> order(t_gt.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return t_gt[a] < t_gt[b]; });
+  for (std::size_t i = 0; i < est.size(); ++i) {
+    auto it = std::lower_bound(order.begin(), order.end(), t_est[i],
+                               [&](std::size_t k, double t) { return t_gt[k] < t; });
+    double best = max_dt_s;
+    long pick = -1;
+    for (auto c : {it, it == order.begin() ? it : it - 1}) {
+      if (c == order.end()) continue;
+      const double dt = std::abs(t_gt[*c] - t_est[i]);
+      if (dt <= best) {
+        best = dt;
+        pick = static_cast<long>(*c);
+      }
+    }
+    if (pick < 0) continue;
+    gt_out->push_back(gt[pick]);
+    est_out->push_back(est[i]);
+  }
+  if (est_out->empty()) {
+    return InvalidArgumentError("no estimated pose has a ground-truth timestamp within " +
+                                std::to_string(max_dt_s) + " s");
+  }
+  return OkStatus();
+}
+
+StatusOr<Evaluation> Evaluate(const std::vector<Eigen::Isometry3d>& gt_in,
+                              const std::vector<Eigen::Isometry3d>& est_in,
                               const EvalOptions& options) {
+  std::vector<Eigen::Isometry3d> gt = gt_in, est = est_in;
+  if (options.rebase && !gt.empty() && !est.empty()) {
+    const Eigen::Isometry3d g0 = gt_in[0].inverse(), e0 = est_in[0].inverse();
+    for (auto& T : gt) T = g0 * T;
+    for (auto& T : est) T = e0 * T;
+  }
   VO_RETURN_IF_ERROR(options.Validate().WithContext("EvalOptions"));
   if (gt.size() != est.size()) {
     return InvalidArgumentError("ground truth has " + std::to_string(gt.size()) +

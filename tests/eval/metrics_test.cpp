@@ -289,3 +289,43 @@ TEST(Plots, WritePngs) {
 }  // namespace
 }  // namespace eval
 }  // namespace vo
+
+namespace vo {
+namespace eval {
+namespace {
+
+TEST(Metrics, AssociateByTimeAndRebase) {
+  const std::vector<Eigen::Isometry3d> gt = sim::ForwardTrajectory(11, 1.0);
+  std::vector<double> tg;
+  for (int i = 0; i < 11; ++i) tg.push_back(100.0 + 0.1 * i);
+  // Estimates at every other GT time, 2 ms late, plus one with no GT partner.
+  std::vector<double> te;
+  std::vector<Eigen::Isometry3d> est;
+  for (int i = 0; i < 11; i += 2) {
+    te.push_back(100.002 + 0.1 * i);
+    est.push_back(gt[i]);
+  }
+  te.push_back(200.0);
+  est.push_back(Eigen::Isometry3d::Identity());
+  std::vector<Eigen::Isometry3d> g, e;
+  ASSERT_TRUE(AssociateByTime(tg, gt, te, est, 0.01, &g, &e).ok());
+  ASSERT_EQ(g.size(), 6u);
+  for (std::size_t k = 0; k < g.size(); ++k) EXPECT_TRUE(g[k].isApprox(e[k]));
+  EXPECT_FALSE(AssociateByTime(tg, gt, {500.0}, {est[0]}, 0.01, &g, &e).ok());
+  // Rebase: an estimate in another world frame has zero raw ATE once re-based.
+  Eigen::Isometry3d off = Eigen::Isometry3d::Identity();
+  off.translation() = Eigen::Vector3d(5, 0, 0);
+  std::vector<Eigen::Isometry3d> moved;
+  for (const auto& T : gt) moved.push_back(off * T);
+  EvalOptions o;
+  o.rebase = true;
+  auto r = Evaluate(gt, moved, o);
+  ASSERT_TRUE(r.ok());
+  EXPECT_LT(r->ate_rmse_m, 1e-9);
+  auto n = Evaluate(gt, moved);
+  EXPECT_NEAR(n->ate_rmse_m, 5.0, 1e-9);
+}
+
+}  // namespace
+}  // namespace eval
+}  // namespace vo

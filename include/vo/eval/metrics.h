@@ -42,11 +42,15 @@ struct EvalOptions {
   std::vector<double> segment_lengths_m;
   int start_step = 1;                  ///< frames between segment starts, >= 1
   std::string normalize = "actual";    ///< "actual" (GT segment path) or "nominal" (L)
+  /// Re-base both trajectories to their first pose before evaluating (only the
+  /// raw ATE changes: it then measures drift from a common start).
+  bool rebase = false;
   template <class V>
   void ForEachField(V& v) {
     v("segment_lengths_m", segment_lengths_m);
     v("start_step", start_step);
     v("normalize", normalize);
+    v("rebase", rebase);
   }
   Status Validate() const {
     for (double l : segment_lengths_m) VO_VALIDATE(l > 0, "segment_lengths_m", l);
@@ -95,6 +99,15 @@ struct Evaluation {
 StatusOr<Evaluation> Evaluate(const std::vector<Eigen::Isometry3d>& gt,
                               const std::vector<Eigen::Isometry3d>& est,
                               const EvalOptions& options = {});
+
+/// Pairs two time-stamped trajectories (e.g. TUM files): for every estimate the
+/// GT pose with the nearest timestamp within max_dt_s; estimates without one
+/// are dropped. Outputs are in estimate order. Error when nothing matches.
+Status AssociateByTime(const std::vector<double>& t_gt, const std::vector<Eigen::Isometry3d>& gt,
+                       const std::vector<double>& t_est,
+                       const std::vector<Eigen::Isometry3d>& est, double max_dt_s,
+                       std::vector<Eigen::Isometry3d>* gt_out,
+                       std::vector<Eigen::Isometry3d>* est_out);
 
 /// One JSON object: frames, path_m, segment_lengths_m, num_segments, t_err_pct,
 /// r_err_deg_per_m, t_err_pct_by_length, r_err_deg_per_m_by_length, ate_rmse_m,
