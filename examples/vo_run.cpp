@@ -37,7 +37,7 @@ const char* kUsage =
     "                    johansson6, drive (the default when no data set is named: drive)\n"
     "  --out DIR         output folder (created): trajectory_kitti.txt, trajectory_tum.txt,\n"
     "                    stats.csv, config.yaml; with ground truth also eval.json,\n"
-    "                    trajectory.png, errors.png\n"
+    "                    ground_truth_kitti.txt, trajectory.png, errors.png\n"
     "  --first N --last M  frame range (KITTI, EuRoC, simulate)\n"
     "  --step S          use every S-th frame\n"
     "  --frames N        number of synthetic frames (simulate; default per scenario)\n"
@@ -301,6 +301,8 @@ int main(int argc, char** argv) {
               n > 1 ? total_ms / (n - 1) : 0.0, n > 1 ? static_cast<double>(inliers) / (n - 1) : 0.0);
   if (!src.ground_truth.empty() && n >= 2) {
     std::vector<Eigen::Isometry3d> gt(src.ground_truth.begin(), src.ground_truth.begin() + n);
+    vo::Status wg = vo::WriteKittiPoses(a.out + "/ground_truth_kitti.txt", gt);
+    if (!wg.ok()) std::fprintf(stderr, "vo_run: warning: %s\n", wg.message().c_str());
     vo::eval::EvalOptions eo;
     eo.segment_lengths_m = a.lengths;
     auto e = vo::eval::Evaluate(gt, estimate, eo);
