@@ -103,7 +103,7 @@ Texture Texture::Generate(int size, std::uint64_t seed) {
   for (int g = coarse_max * 2; g <= size / 2; g *= 2) AddValueNoise(&img, g, 4.0f / g, &rng);
   cv::Scalar mean, stddev;
   cv::meanStdDev(img, mean, stddev);
-  const double s = stddev[0] > 1e-9 ? 0.2 / stddev[0] : 1.0;
+  const double s = stddev[0] > 1e-9 ? 0.17 / stddev[0] : 1.0;  // little clipping at 0.02 / 0.98
   img.convertTo(img, CV_32F, s, 0.5 - s * mean[0]);
   cv::min(img, 0.98, img);
   cv::max(img, 0.02, img);

@@ -153,9 +153,14 @@ TEST(Euroc, GyroPriorMatchesStaticGroundTruthAfterBiasRemoval) {
   auto raw = seq->GyroPrior(seq->timestamp_ns(0), seq->timestamp_ns(94));
   ASSERT_TRUE(raw.ok());
   EXPECT_GT(RotationAngle(raw->T_prev_curr.linear()) * 180 / M_PI, 1.0);
-  // A rotation about the IMU z axis appears about the corresponding rectified
-  // camera axis: check the frame chain with a synthetic gyro.
-  EXPECT_FALSE(seq->GyroPrior(0, 10).ok());
+  // Intervals outside the IMU record are refused.
+  EXPECT_EQ(seq->GyroPrior(0, 10).status().code(), StatusCode::kOutOfRange);
+  // Per-frame priors: rotation-only with an unknown translation.
+  auto f = seq2->Read(5);
+  ASSERT_TRUE(f.ok());
+  ASSERT_TRUE(f->prior.valid);
+  EXPECT_GT(f->prior.covariance(3, 3), 1e3);
+  EXPECT_LT(f->prior.covariance(0, 0), 1e-6);
 }
 
 TEST(Euroc, MissingFolder) {

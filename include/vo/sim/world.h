@@ -135,8 +135,9 @@ struct RenderOptions {
 
 /// Renders the view of a pinhole camera at T_world_view (fx, fy, cx, cy,
 /// width, height of `camera`; baseline unused) into CV_8UC1. `depth` (may be
-/// null) receives CV_32F Z in metres (0 where the sky is seen), before
-/// supersampling; noise uses `noise_seed`.
+/// null) receives CV_32F Z in metres (0 where the sky is seen) at the output
+/// size (with supersample = 2: nearest of the 2x2 sub-pixels, i.e. offset by
+/// a quarter pixel); noise uses `noise_seed`.
 Status RenderView(const World& world, const StereoCamera& camera,
                   const Eigen::Isometry3d& T_world_view, const RenderOptions& options,
                   std::uint64_t noise_seed, cv::Mat* image, cv::Mat* depth = nullptr);
