@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include <gtest/gtest.h>
 #include <opencv2/features2d.hpp>
@@ -161,6 +162,33 @@ TEST(Euroc, GyroPriorMatchesStaticGroundTruthAfterBiasRemoval) {
   ASSERT_TRUE(f->prior.valid);
   EXPECT_GT(f->prior.covariance(3, 3), 1e3);
   EXPECT_LT(f->prior.covariance(0, 0), 1e-6);
+}
+
+TEST(Euroc, CameraImuExtrinsicsAgreeWithGravity) {
+  // Checks the frame chain used by the gyro prior (R_cam_body from T_BS): the
+  // accelerometer at rest measures "up"; mapped into cam0 with T_BS it must
+  // match "up" (world +z) seen through the Vicon ground truth T_W_C0.
+  const std::string dir = EurocDir();
+  if (!fs::exists(dir + "/gt/cam0_T_W_C0_tum.txt")) GTEST_SKIP() << "needs " << dir << "/gt";
+  auto seq = EurocSequence::Open(dir);
+  ASSERT_TRUE(seq.ok());
+  auto cam0 = ReadEurocCameraYaml(dir + "/mav0/cam0/sensor.yaml");
+  ASSERT_TRUE(cam0.ok());
+  Eigen::Vector3d a = Eigen::Vector3d::Zero();
+  for (const auto& s : seq->imu()) a += s.accel;
+  const Eigen::Vector3d up_cam0_imu = cam0->T_body_cam.linear().transpose() * a.normalized();
+  std::ifstream gt(dir + "/gt/cam0_T_W_C0_tum.txt");
+  std::string line;
+  std::getline(gt, line);  // header
+  std::getline(gt, line);
+  std::istringstream ss(line);
+  double t, x, y, z, qx, qy, qz, qw;
+  ss >> t >> x >> y >> z >> qx >> qy >> qz >> qw;
+  const Eigen::Matrix3d R_W_C0 = Eigen::Quaterniond(qw, qx, qy, qz).normalized().toRotationMatrix();
+  const Eigen::Vector3d up_cam0_gt = R_W_C0.transpose() * Eigen::Vector3d::UnitZ();
+  const double angle = std::acos(std::min(1.0, up_cam0_imu.dot(up_cam0_gt))) * 180 / M_PI;
+  EXPECT_LT(angle, 3.0) << "IMU up " << up_cam0_imu.transpose() << " vs GT up "
+                        << up_cam0_gt.transpose();
 }
 
 TEST(Euroc, MissingFolder) {
