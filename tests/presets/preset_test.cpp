@@ -1,0 +1,153 @@
+// Copyright (c) 2026 The vo authors. BSD-3-Clause.
+//
+// Every preset in configs/ runs end to end on the real KITTI subsets and on the
+// synthetic drive, without a failed frame and within its accuracy bound; the
+// same run twice gives bit-identical poses.
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <sys/stat.h>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "vo/eval/metrics.h"
+#include "vo/io/kitti.h"
+#include "vo/pipeline.h"
+#include "vo/sim/world.h"
+
+namespace vo {
+namespace {
+
+std::string DataDir() {
+  const char* env = std::getenv("VO_DATA_DIR");
+  return env != nullptr ? std::string(env) : std::string(VO_SOURCE_DIR) + "/../shared/data";
+}
+
+bool Exists(const std::string& p) {
+  struct stat st {};
+  return stat(p.c_str(), &st) == 0;
+}
+
+struct Preset {
+  const char* name;
+  double kitti_t_err_pct;   // bound on kitti-06-000-050 (segments 5..50 m)
+  double kitti_r_err;       // deg/m
+  double sim_t_err_pct;     // bound on the 150-frame synthetic drive (segments 10..100 m)
+};
+
+std::ostream& operator<<(std::ostream& os, const Preset& p) { return os << p.name; }
+
+StatusOr<Pipeline> Build(const std::string& preset, const StereoCamera& camera) {
+  VO_ASSIGN_OR_RETURN(ConfigNode root,
+                      ConfigNode::LoadFile(std::string(VO_SOURCE_DIR) + "/configs/" + preset + ".yaml"));
+  PipelineBuilder b;
+  VO_RETURN_IF_ERROR(b.FromConfig(root));
+  b.SetCamera(camera);
+  return b.Build();
+}
+
+struct RunResult {
+  std::vector<Eigen::Isometry3d> poses;
+  int failed = 0;
+  std::string first_failure;
+};
+
+template <typename ReadFn>
+RunResult RunPipeline(Pipeline* p, int n, ReadFn read) {
+  RunResult out;
+  for (int i = 0; i < n; ++i) {
+    StatusOr<StereoFrame> f = read(i);
+    EXPECT_TRUE(f.ok()) << f.status().ToString();
+    if (!f.ok()) break;
+    auto r = p->Process(*f);
+    EXPECT_TRUE(r.ok()) << r.status().ToString();
+    if (!r.ok()) break;
+    if (!r->success) {
+      if (out.failed++ == 0) out.first_failure = "frame " + std::to_string(i) + ": " + r->failure_reason;
+    }
+    out.poses.push_back(r->T_world_curr);
+  }
+  return out;
+}
+
+class PresetTest : public ::testing::TestWithParam<Preset> {};
+
+TEST_P(PresetTest, RunsKitti06WithoutFailureWithinBound) {
+  const std::string dir = DataDir() + "/kitti-06-000-050";
+  if (!Exists(dir)) GTEST_SKIP() << "needs " << dir;
+  auto seq = KittiSequence::Open(dir);
+  ASSERT_TRUE(seq.ok()) << seq.status().ToString();
+  auto p = Build(GetParam().name, seq->camera());
+  ASSERT_TRUE(p.ok()) << p.status().ToString();
+  RunResult run = RunPipeline(&*p, seq->size(), [&](int i) { return seq->Read(i); });
+  ASSERT_EQ(static_cast<int>(run.poses.size()), seq->size());
+  EXPECT_EQ(run.failed, 0) << run.first_failure;
+  eval::EvalOptions eo;
+  eo.segment_lengths_m = {5, 10, 20, 30, 40, 50};
+  auto e = eval::Evaluate(seq->ground_truth(), run.poses, eo);
+  ASSERT_TRUE(e.ok()) << e.status().ToString();
+  std::cout << GetParam().name << " kitti-06: t_err " << e->t_err_pct << " %, r_err "
+            << e->r_err_deg_per_m << " deg/m, endpoint " << e->endpoint_err_pct << " %\n";
+  EXPECT_LE(e->t_err_pct, GetParam().kitti_t_err_pct);
+  EXPECT_LE(e->r_err_deg_per_m, GetParam().kitti_r_err);
+}
+
+TEST_P(PresetTest, RunsKittiRawWithoutFailure) {
+  const std::string dir = DataDir() + "/kitti-raw-0926-0001";
+  if (!Exists(dir)) GTEST_SKIP() << "needs " << dir;
+  auto seq = KittiSequence::Open(dir);
+  ASSERT_TRUE(seq.ok()) << seq.status().ToString();
+  auto p = Build(GetParam().name, seq->camera());
+  ASSERT_TRUE(p.ok()) << p.status().ToString();
+  RunResult run = RunPipeline(&*p, seq->size(), [&](int i) { return seq->Read(i); });
+  ASSERT_EQ(static_cast<int>(run.poses.size()), seq->size());
+  EXPECT_EQ(run.failed, 0) << run.first_failure;
+}
+
+TEST_P(PresetTest, RunsTheSyntheticDriveWithinBoundAndDeterministically) {
+  auto sc = sim::MakeScenario("drive", 150, 1);
+  ASSERT_TRUE(sc.ok()) << sc.status().ToString();
+  std::vector<StereoFrame> frames;
+  for (int i = 0; i < static_cast<int>(sc->T_world_cam.size()); ++i) {
+    StereoFrame f;
+    ASSERT_TRUE(sim::RenderStereo(*sc->world, sc->camera, sc->T_world_cam[static_cast<std::size_t>(i)],
+                                  sim::RenderOptions(), 1000 + static_cast<std::uint64_t>(i), &f)
+                    .ok());
+    f.index = i;
+    f.timestamp = 0.1 * i;
+    frames.push_back(f);
+  }
+  std::vector<Eigen::Isometry3d> gt;
+  for (const Eigen::Isometry3d& T : sc->T_world_cam) gt.push_back(sc->T_world_cam.front().inverse() * T);
+  RunResult runs[2];
+  for (RunResult& run : runs) {
+    auto p = Build(GetParam().name, sc->camera);
+    ASSERT_TRUE(p.ok()) << p.status().ToString();
+    run = RunPipeline(&*p, static_cast<int>(frames.size()), [&](int i) { return StatusOr<StereoFrame>(frames[static_cast<std::size_t>(i)]); });
+    ASSERT_EQ(run.poses.size(), frames.size());
+  }
+  EXPECT_EQ(runs[0].failed, 0) << runs[0].first_failure;
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    ASSERT_EQ(0, std::memcmp(runs[0].poses[i].matrix().data(), runs[1].poses[i].matrix().data(),
+                             16 * sizeof(double)))
+        << "frame " << i << " differs between two identical runs";
+  }
+  eval::EvalOptions eo;
+  eo.segment_lengths_m = {10, 20, 50, 100};
+  auto e = eval::Evaluate(gt, runs[0].poses, eo);
+  ASSERT_TRUE(e.ok()) << e.status().ToString();
+  std::cout << GetParam().name << " synthetic drive (" << e->path_m << " m): t_err " << e->t_err_pct
+            << " %, r_err " << e->r_err_deg_per_m << " deg/m\n";
+  EXPECT_LE(e->t_err_pct, GetParam().sim_t_err_pct);
+}
+
+// Bounds are the issue's targets where the preset meets them (issue 7: jpl and
+// johansson t_err <= 2 % on kitti-06); see docs/results.md for measured values.
+INSTANTIATE_TEST_SUITE_P(Configs, PresetTest,
+                         ::testing::Values(Preset{"jpl", 2.0, 0.05, 2.0},
+                                           Preset{"johansson", 2.0, 0.10, 2.0}),
+                         [](const ::testing::TestParamInfo<Preset>& i) { return std::string(i.param.name); });
+
+}  // namespace
+}  // namespace vo
