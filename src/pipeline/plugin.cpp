@@ -46,11 +46,13 @@ Status LoadPlugin(const std::string& path) {
     return InvalidArgumentError("plugin '" + path + "': vo_plugin_info() returned null");
   }
   if (info->api_version != VO_STAGE_API_VERSION) {
+    // Copy what the message needs: `info` lives in the library we unload.
     const std::string name = info->name ? info->name : "?";
+    const int version = info->api_version;
     dlclose(handle);
     return FailedPreconditionError(
         "plugin '" + path + "' (" + name + ") was built for stage API version " +
-        std::to_string(info->api_version) + " but this vo provides version " +
+        std::to_string(version) + " but this vo provides version " +
         std::to_string(VO_STAGE_API_VERSION) + "; rebuild the plugin against this vo");
   }
   if (info->register_stages == nullptr) {

@@ -57,7 +57,9 @@ TEST(Plugin, ExamplePluginAddsADetectorThatRunsInAPipeline) {
     auto r = p->Process(scene.Frame(k));
     ASSERT_TRUE(r.ok());
     ASSERT_TRUE(r->success) << r->failure_reason;
-    EXPECT_EQ(r->stages.front().name, "gftt");
+    bool ran = false;
+    for (const StageSummary& st : r->stages) ran = ran || (st.stage == "detector" && st.name == "gftt");
+    EXPECT_TRUE(ran) << "the plugin detector did not run";
   }
   EXPECT_NEAR(p->T_world_curr().translation().x(), 2 * scene.step_m, 0.02);
   // Loading the same plugin again is a no-op.
