@@ -80,6 +80,13 @@ class PipelineBuilder {
   PipelineBuilder& SetTracker(std::unique_ptr<Tracker> tracker);
   PipelineBuilder& AddOutlierRejector(std::unique_ptr<OutlierRejector> rejector);
   PipelineBuilder& AddMotionSolver(std::unique_ptr<MotionSolver> solver);
+  /// Adds another stereo head (e.g. a rear rig) whose left camera sits at
+  /// T_ref_head in the reference (first) head's left camera frame. Each extra
+  /// head gets its own detector, matcher, tracker and rejectors, created from
+  /// the same config (FromConfig() is required); one motion fit runs over all
+  /// heads' points in the reference frame (MotionEstimationFusion, Doc 6.5
+  /// p.29). Solvers must use 3-D residuals. Use Pipeline::ProcessHeads().
+  PipelineBuilder& AddHead(const StereoCamera& camera, const Eigen::Isometry3d& T_ref_head);
 
   /// Reads `plugins`, `pipeline`, `detector`, `stereo_matcher`, `tracker`,
   /// `outlier_rejectors`, `motion_solvers` from a config root (see
@@ -110,6 +117,11 @@ class Pipeline {
   /// MotionResult::success/failure_reason and the pipeline keeps going. The
   /// first frame returns success with identity motion.
   StatusOr<MotionResult> Process(const StereoFrame& frame);
+  /// Multi-head version: frames[k] is head k's pair, frames[0] the reference
+  /// head (whose index, timestamp and prior are used). Results, poses and
+  /// covariance refer to the reference head's camera.
+  StatusOr<MotionResult> ProcessHeads(const std::vector<StereoFrame>& frames);
+  int num_heads() const;
 
   /// Pose of the latest frame in the first frame's camera frame.
   Eigen::Isometry3d T_world_curr() const;
