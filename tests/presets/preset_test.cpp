@@ -71,21 +71,30 @@ RunResult RunPipeline(Pipeline* p, int n, ReadFn read) {
   return out;
 }
 
+// Runs `preset` over a whole KITTI-layout folder; every frame must be processed.
+void RunKitti(const std::string& preset, const std::string& dir,
+              std::vector<Eigen::Isometry3d>* ground_truth, RunResult* run) {
+  auto seq = KittiSequence::Open(dir);
+  ASSERT_TRUE(seq.ok()) << seq.status().ToString();
+  auto p = Build(preset, seq->camera());
+  ASSERT_TRUE(p.ok()) << p.status().ToString();
+  *run = RunPipeline(&*p, seq->size(), [&](int i) { return seq->Read(i); });
+  ASSERT_EQ(static_cast<int>(run->poses.size()), seq->size());
+  EXPECT_EQ(run->failed, 0) << run->first_failure;
+  *ground_truth = seq->ground_truth();
+}
+
 class PresetTest : public ::testing::TestWithParam<Preset> {};
 
 TEST_P(PresetTest, RunsKitti06WithoutFailureWithinBound) {
   const std::string dir = DataDir() + "/kitti-06-000-050";
   if (!Exists(dir)) GTEST_SKIP() << "needs " << dir;
-  auto seq = KittiSequence::Open(dir);
-  ASSERT_TRUE(seq.ok()) << seq.status().ToString();
-  auto p = Build(GetParam().name, seq->camera());
-  ASSERT_TRUE(p.ok()) << p.status().ToString();
-  RunResult run = RunPipeline(&*p, seq->size(), [&](int i) { return seq->Read(i); });
-  ASSERT_EQ(static_cast<int>(run.poses.size()), seq->size());
-  EXPECT_EQ(run.failed, 0) << run.first_failure;
+  std::vector<Eigen::Isometry3d> gt;
+  RunResult run;
+  ASSERT_NO_FATAL_FAILURE(RunKitti(GetParam().name, dir, &gt, &run));
   eval::EvalOptions eo;
   eo.segment_lengths_m = {5, 10, 20, 30, 40, 50};
-  auto e = eval::Evaluate(seq->ground_truth(), run.poses, eo);
+  auto e = eval::Evaluate(gt, run.poses, eo);
   ASSERT_TRUE(e.ok()) << e.status().ToString();
   std::cout << GetParam().name << " kitti-06: t_err " << e->t_err_pct << " %, r_err "
             << e->r_err_deg_per_m << " deg/m, endpoint " << e->endpoint_err_pct << " %\n";
@@ -96,13 +105,9 @@ TEST_P(PresetTest, RunsKitti06WithoutFailureWithinBound) {
 TEST_P(PresetTest, RunsKittiRawWithoutFailure) {
   const std::string dir = DataDir() + "/kitti-raw-0926-0001";
   if (!Exists(dir)) GTEST_SKIP() << "needs " << dir;
-  auto seq = KittiSequence::Open(dir);
-  ASSERT_TRUE(seq.ok()) << seq.status().ToString();
-  auto p = Build(GetParam().name, seq->camera());
-  ASSERT_TRUE(p.ok()) << p.status().ToString();
-  RunResult run = RunPipeline(&*p, seq->size(), [&](int i) { return seq->Read(i); });
-  ASSERT_EQ(static_cast<int>(run.poses.size()), seq->size());
-  EXPECT_EQ(run.failed, 0) << run.first_failure;
+  std::vector<Eigen::Isometry3d> gt;
+  RunResult run;
+  ASSERT_NO_FATAL_FAILURE(RunKitti(GetParam().name, dir, &gt, &run));
 }
 
 TEST_P(PresetTest, RunsTheSyntheticDriveWithinBoundAndDeterministically) {
