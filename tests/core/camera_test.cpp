@@ -7,19 +7,12 @@
 
 #include <gtest/gtest.h>
 
+#include "support/cameras.h"
+
 namespace vo {
 namespace {
 
-StereoCamera Kitti() {
-  StereoCamera c;
-  c.fx = c.fy = 707.0912;
-  c.cx = 601.8873;
-  c.cy = 183.1104;
-  c.baseline = 0.5372;
-  c.width = 1226;
-  c.height = 370;
-  return c;
-}
+StereoCamera Kitti() { return testing::Kitti06Camera(); }
 
 TEST(StereoCamera, AcceptsKittiCalibration) { EXPECT_TRUE(Kitti().Validate().ok()); }
 

@@ -8,21 +8,14 @@
 
 #include <gtest/gtest.h>
 
+#include "support/cameras.h"
+
 #include "vo/geometry/so3.h"
 
 namespace vo {
 namespace {
 
-StereoCamera Kitti() {
-  StereoCamera c;
-  c.fx = c.fy = 707.0912;
-  c.cx = 601.8873;
-  c.cy = 183.1104;
-  c.baseline = 0.5371;
-  c.width = 1226;
-  c.height = 370;
-  return c;
-}
+StereoCamera Kitti() { return testing::Kitti06Camera(); }
 
 Eigen::Vector2d Project(const Eigen::Matrix<double, 3, 4>& P, const Eigen::Vector3d& X) {
   const Eigen::Vector3d h = P * X.homogeneous();

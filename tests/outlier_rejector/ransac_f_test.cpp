@@ -6,21 +6,14 @@
 
 #include <gtest/gtest.h>
 
+#include "support/cameras.h"
+
 #include "vo/geometry/so3.h"
 
 namespace vo {
 namespace {
 
-StereoCamera Kitti() {
-  StereoCamera c;
-  c.fx = c.fy = 707.0912;
-  c.cx = 601.8873;
-  c.cy = 183.1104;
-  c.baseline = 0.5371;
-  c.width = 1226;
-  c.height = 370;
-  return c;
-}
+StereoCamera Kitti() { return testing::Kitti06Camera(); }
 
 struct Scene {
   std::vector<StereoFeature> prev, curr;
