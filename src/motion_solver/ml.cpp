@@ -14,10 +14,13 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <functional>
 #include <sstream>
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
+#include <Eigen/QR>
+#include <Eigen/Eigenvalues>
 
 #include "vo/geometry/so3.h"
 
@@ -66,10 +69,19 @@ bool PixelInformation(const StereoFeature& f, Vector4d* z, Matrix4d* W) {
   return true;
 }
 
-class MlSolver final : public MotionSolver {
+class MlSolver final : public MotionSolver, public MlDiagnostics {
  public:
-  explicit MlSolver(const MlOptions& options) : options_(options) {}
+  explicit MlSolver(const MlOptions& options) : options_(options) { Reset(); }
   std::string name() const override { return "ml"; }
+  double disparity_offset() const override { return has_pending_ ? pending_delta_ : delta_; }
+  double disparity_offset_sigma() const override {
+    return 1.0 / std::sqrt(has_pending_ ? pending_info_ : delta_info_);
+  }
+  void Reset() override {
+    delta_ = options_.disparity_offset_initial;
+    delta_info_ = 1.0 / (options_.disparity_offset_sigma * options_.disparity_offset_sigma);
+    has_pending_ = false;
+  }
   void WriteOptions(cv::FileStorage* fs) const override { vo::WriteOptions(options_, fs); }
 
  private:
@@ -82,6 +94,12 @@ class MlSolver final : public MotionSolver {
   bool RefineReprojection(const MotionProblem& problem, const motion3d::PointPairs& pairs,
                           Eigen::Matrix3d* R, Eigen::Vector3d* T, Matrix6d* H_motion,
                           double* cost, int* iterations, std::string* reason) const;
+  // The same with the disparity offset as a 7th parameter (ml.h); *delta in/out,
+  // *frame_info = this frame's information on delta (px^-2).
+  bool RefineReprojectionOffset(const MotionProblem& problem, const motion3d::PointPairs& pairs,
+                                Eigen::Matrix3d* R, Eigen::Vector3d* T, double* delta,
+                                Matrix6d* H_motion, double* frame_info, double* cost,
+                                int* iterations, std::string* reason) const;
 
   double StepSize(const Vector6d& d, const Eigen::Vector3d& T) const {
     // Doc 6.5 p.28: change in Theta (radians) plus fractional change in T.
@@ -89,7 +107,29 @@ class MlSolver final : public MotionSolver {
   }
 
   MlOptions options_;
+  // Disparity-offset state: the committed prior (delta_, delta_info_) and the
+  // latest frame's posterior, committed when a different frame's problem
+  // arrives (refits of one frame share the point lists; see ProblemKey).
+  double delta_ = 0.0, delta_info_ = 1.0;
+  bool has_pending_ = false;
+  double pending_delta_ = 0.0, pending_info_ = 0.0;
+  std::size_t pending_key_ = 0;
 };
+
+// A fingerprint of a problem's point lists (not of its inlier mask): equal for
+// the refits of one frame, different between frames.
+std::size_t ProblemKey(const MotionProblem& problem) {
+  std::size_t h = problem.prev->size() * 1000003u + problem.curr->size();
+  auto mix = [&h](double x) {
+    h ^= std::hash<double>{}(x) + 0x9e3779b97f4a7c15ull + (h << 6) + (h >> 2);
+  };
+  if (!problem.prev->empty()) {
+    for (int k = 0; k < 3; ++k) mix(problem.prev->front().p_cam[k]);
+    for (int k = 0; k < 3; ++k) mix(problem.curr->back().p_cam[k]);
+    mix(problem.curr->back().right.uv.x());
+  }
+  return h;
+}
 
 double Cost3d(const motion3d::PointPairs& pairs, const Eigen::Matrix3d& R,
               const Eigen::Vector3d& T, const std::vector<Eigen::Matrix3d>& W) {
@@ -177,8 +217,18 @@ bool MlSolver::Refine3d(const motion3d::PointPairs& pairs, Eigen::Matrix3d* R,
 struct ReprojPoint {
   Vector4d z_prev, z_curr;
   Matrix4d W_prev, W_curr;
+  Matrix4d U_prev, U_curr;  // W = U^T U (whitening)
   Eigen::Vector3d X;
 };
+
+bool Whitening(ReprojPoint* p) {
+  for (int f = 0; f < 2; ++f) {
+    Eigen::LLT<Matrix4d> llt(f == 0 ? p->W_prev : p->W_curr);
+    if (llt.info() != Eigen::Success) return false;
+    (f == 0 ? p->U_prev : p->U_curr) = llt.matrixU();
+  }
+  return true;
+}
 
 double CostReproj(const StereoCamera& cam, const std::vector<ReprojPoint>& pts,
                   const Eigen::Matrix3d& R, const Eigen::Vector3d& T,
@@ -228,8 +278,27 @@ void ReprojNormal(const StereoCamera& cam, const std::vector<ReprojPoint>& pts,
     const Eigen::Vector3d g_x =
         Jp_x.transpose() * pts[i].W_prev * rp + Jc_x.transpose() * pts[i].W_curr * rc;
     const Eigen::Matrix3d hxx_inv = hxx.inverse();
-    *S += Hmm - hmx * hxx_inv * hmx.transpose();
-    *b += gm - hmx * hxx_inv * g_x;
+    // Schur complement by QR projection (see ReprojNormalOffset): the
+    // textbook Hmm - hmx hxx^-1 hmx^T loses positive semi-definiteness to
+    // cancellation for far points.
+    Eigen::Matrix<double, 8, 3> A;
+    Eigen::Matrix<double, 8, 6> B;
+    Eigen::Matrix<double, 8, 1> r;
+    A.topRows<4>() = pts[i].U_prev * Jp_x;
+    A.bottomRows<4>() = pts[i].U_curr * Jc_x;
+    B.topRows<4>().setZero();
+    B.bottomRows<4>() = pts[i].U_curr * Jc_m;
+    r.head<4>() = pts[i].U_prev * rp;
+    r.tail<4>() = pts[i].U_curr * rc;
+    Eigen::HouseholderQR<Eigen::Matrix<double, 8, 3>> qr(A);
+    const Eigen::Matrix<double, 8, 3> Q =
+        qr.householderQ() * Eigen::Matrix<double, 8, 3>::Identity();
+    const Eigen::Matrix<double, 8, 6> Bp = B - Q * (Q.transpose() * B);
+    const Eigen::Matrix<double, 8, 1> rpj = r - Q * (Q.transpose() * r);
+    (void)Hmm;
+    (void)gm;
+    *S += Bp.transpose() * Bp;
+    *b += Bp.transpose() * rpj;
     (*Hmx)[i] = hmx;
     (*Hxx_inv)[i] = hxx_inv;
     (*gx)[i] = g_x;
@@ -256,6 +325,11 @@ bool MlSolver::RefineReprojection(const MotionProblem& problem,
       return false;
     }
     X[i] = pairs.P[i];
+    if (!Whitening(&pts[i])) {
+      *reason = "pixel information not positive definite at correspondence " +
+                std::to_string(k);
+      return false;
+    }
   }
   Matrix6d S;
   Vector6d b;
@@ -319,6 +393,209 @@ bool MlSolver::RefineReprojection(const MotionProblem& problem,
   return H_motion->allFinite() && std::isfinite(*cost);
 }
 
+// ---- Disparity offset variant (ml.h): z_pred = Project(X) + delta * e_uR.
+using Matrix7d = Eigen::Matrix<double, 7, 7>;
+using Vector7d = Eigen::Matrix<double, 7, 1>;
+
+double CostReprojOffset(const StereoCamera& cam, const std::vector<ReprojPoint>& pts,
+                        const Eigen::Matrix3d& R, const Eigen::Vector3d& T,
+                        const std::vector<Eigen::Vector3d>& X, double delta) {
+  double c = 0.0;
+  const Vector4d off(0.0, 0.0, delta, 0.0);
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const Eigen::Vector3d Y = R * X[i] + T;
+    if (!(X[i].z() > 0.0) || !(Y.z() > 0.0)) return std::numeric_limits<double>::infinity();
+    const Vector4d rp = Project(cam, X[i]) + off - pts[i].z_prev;
+    const Vector4d rc = Project(cam, Y) + off - pts[i].z_curr;
+    c += rp.dot(pts[i].W_prev * rp) + rc.dot(pts[i].W_curr * rc);
+  }
+  return c;
+}
+
+// Reduced 7x7 system over m = (dtheta, dT, ddelta); no prior term here.
+void ReprojNormalOffset(const StereoCamera& cam, const std::vector<ReprojPoint>& pts,
+                        const Eigen::Matrix3d& R, const Eigen::Vector3d& T,
+                        const std::vector<Eigen::Vector3d>& X, double delta, Matrix7d* S,
+                        Vector7d* b, std::vector<Eigen::Matrix<double, 7, 3>>* Hmx,
+                        std::vector<Eigen::Matrix3d>* Hxx_inv,
+                        std::vector<Eigen::Vector3d>* gx) {
+  S->setZero();
+  b->setZero();
+  const std::size_t n = pts.size();
+  Hmx->resize(n);
+  Hxx_inv->resize(n);
+  gx->resize(n);
+  const Vector4d off(0.0, 0.0, delta, 0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d RX = R * X[i];
+    const Eigen::Vector3d Y = RX + T;
+    const Vector4d rp = Project(cam, X[i]) + off - pts[i].z_prev;
+    const Vector4d rc = Project(cam, Y) + off - pts[i].z_curr;
+    const Matrix43d Jp_x = ProjectJacobian(cam, X[i]);
+    const Matrix43d Jy = ProjectJacobian(cam, Y);
+    Matrix36d dY_dm;
+    dY_dm.leftCols<3>() = -Skew(RX);
+    dY_dm.rightCols<3>().setIdentity();
+    Eigen::Matrix<double, 4, 7> Jc_m, Jp_m;
+    Jc_m.leftCols<6>() = Jy * dY_dm;
+    Jc_m.col(6) = Vector4d(0.0, 0.0, 1.0, 0.0);
+    Jp_m.setZero();
+    Jp_m.col(6) = Vector4d(0.0, 0.0, 1.0, 0.0);
+    const Matrix43d Jc_x = Jy * R;
+    const Eigen::Matrix<double, 7, 4> JcW = Jc_m.transpose() * pts[i].W_curr;
+    const Eigen::Matrix<double, 7, 4> JpW = Jp_m.transpose() * pts[i].W_prev;
+    const Matrix7d Hmm = JcW * Jc_m + JpW * Jp_m;
+    const Eigen::Matrix<double, 7, 3> hmx = JcW * Jc_x + JpW * Jp_x;
+    const Eigen::Matrix3d hxx = Jp_x.transpose() * pts[i].W_prev * Jp_x +
+                                Jc_x.transpose() * pts[i].W_curr * Jc_x;
+    const Vector7d gm = JcW * rc + JpW * rp;
+    const Eigen::Vector3d g_x =
+        Jp_x.transpose() * pts[i].W_prev * rp + Jc_x.transpose() * pts[i].W_curr * rc;
+    const Eigen::Matrix3d hxx_inv = hxx.inverse();
+    // The point's Schur complement B^T (I - A (A^T A)^-1 A^T) B (whitened
+    // stacks A = d r / d X, B = d r / d m over both frames) computed as the
+    // projection onto the complement of A's column space by QR, so that it
+    // stays positive semidefinite. The textbook Hmm - hmx hxx^-1 hmx^T cancels
+    // catastrophically for far points (hxx is nearly singular in depth), which
+    // made S indefinite: "singular reduced normal matrix" and Gauss-Newton
+    // steps that do not descend (seen on KITTI).
+    Eigen::Matrix<double, 8, 3> A;
+    Eigen::Matrix<double, 8, 7> B;
+    Eigen::Matrix<double, 8, 1> r;
+    const Eigen::Matrix4d Up = pts[i].U_prev, Uc = pts[i].U_curr;
+    A.topRows<4>() = Up * Jp_x;
+    A.bottomRows<4>() = Uc * Jc_x;
+    B.topRows<4>() = Up * Jp_m;
+    B.bottomRows<4>() = Uc * Jc_m;
+    r.head<4>() = Up * rp;
+    r.tail<4>() = Uc * rc;
+    Eigen::HouseholderQR<Eigen::Matrix<double, 8, 3>> qr(A);
+    const Eigen::Matrix<double, 8, 3> Q =
+        qr.householderQ() * Eigen::Matrix<double, 8, 3>::Identity();
+    const Eigen::Matrix<double, 8, 7> Bp = B - Q * (Q.transpose() * B);
+    const Eigen::Matrix<double, 8, 1> rpj = r - Q * (Q.transpose() * r);
+    (void)Hmm;
+    (void)gm;
+    *S += Bp.transpose() * Bp;
+    *b += Bp.transpose() * rpj;
+    (*Hmx)[i] = hmx;
+    (*Hxx_inv)[i] = hxx_inv;
+    (*gx)[i] = g_x;
+  }
+}
+
+bool MlSolver::RefineReprojectionOffset(const MotionProblem& problem,
+                                        const motion3d::PointPairs& pairs, Eigen::Matrix3d* R,
+                                        Eigen::Vector3d* T, double* delta, Matrix6d* H_motion,
+                                        double* frame_info, double* cost, int* iterations,
+                                        std::string* reason) const {
+  const StereoCamera& cam = *problem.camera;
+  const double prior_mean = delta_, prior_info = delta_info_;
+  std::vector<ReprojPoint> pts(pairs.size());
+  std::vector<Eigen::Vector3d> X(pairs.size());
+  for (int i = 0; i < pairs.size(); ++i) {
+    const int k = pairs.index[i];
+    if (!PixelInformation((*problem.prev)[k], &pts[i].z_prev, &pts[i].W_prev) ||
+        !PixelInformation((*problem.curr)[k], &pts[i].z_curr, &pts[i].W_curr)) {
+      *reason = "non-finite pixel observation or 2x2 covariance not positive definite at "
+                "correspondence " + std::to_string(k);
+      return false;
+    }
+    if (!(pairs.P[i].z() > 0.0) || !(pairs.Q[i].z() > 0.0)) {
+      *reason = "point behind the camera at correspondence " + std::to_string(k);
+      return false;
+    }
+    X[i] = pairs.P[i];
+    if (!Whitening(&pts[i])) {
+      *reason = "pixel information not positive definite at correspondence " +
+                std::to_string(k);
+      return false;
+    }
+  }
+  auto total = [&](const Eigen::Matrix3d& Rx, const Eigen::Vector3d& Tx,
+                   const std::vector<Eigen::Vector3d>& Xx, double dx) {
+    return CostReprojOffset(cam, pts, Rx, Tx, Xx, dx) +
+           prior_info * (dx - prior_mean) * (dx - prior_mean);
+  };
+  Matrix7d S;
+  Vector7d b;
+  std::vector<Eigen::Matrix<double, 7, 3>> Hmx;
+  std::vector<Eigen::Matrix3d> Hxx_inv;
+  std::vector<Eigen::Vector3d> gx;
+  std::vector<Eigen::Vector3d> X1(X.size());
+  for (int it = 1; it <= options_.max_iterations; ++it) {
+    *iterations = it;
+    const double c0 = total(*R, *T, X, *delta);
+    if (!std::isfinite(c0)) {
+      *reason = "point behind the camera at the initial motion";
+      return false;
+    }
+    ReprojNormalOffset(cam, pts, *R, *T, X, *delta, &S, &b, &Hmx, &Hxx_inv, &gx);
+    S(6, 6) += prior_info;
+    b(6) += prior_info * (*delta - prior_mean);
+    Eigen::LDLT<Matrix7d> ldlt(S);
+    if (ldlt.info() != Eigen::Success || !S.allFinite()) {
+      *reason = "singular reduced normal matrix";
+      return false;
+    }
+    const Vector7d d = ldlt.solve(-b);
+    if (!d.allFinite()) {
+      *reason = "non-finite Gauss-Newton step";
+      return false;
+    }
+    double scale = 1.0, c1 = 0.0, delta1 = *delta;
+    Eigen::Matrix3d R1;
+    Eigen::Vector3d T1;
+    for (int h = 0; h < 10; ++h, scale *= 0.5) {
+      const Vector7d ds = scale * d;
+      R1 = NearestRotation(ExpSO3(ds.head<3>()) * *R);
+      T1 = *T + ds.segment<3>(3);
+      delta1 = *delta + ds(6);
+      for (std::size_t i = 0; i < X.size(); ++i) {
+        X1[i] = X[i] - Hxx_inv[i] * (gx[i] + Hmx[i].transpose() * d) * scale;
+      }
+      c1 = total(R1, T1, X1, delta1);
+      if (c1 <= c0 * (1.0 + 1e-12) + 1e-300) break;
+    }
+    const Vector6d dm = d.head<6>();
+    if (!(c1 <= c0 * (1.0 + 1e-12) + 1e-300)) {
+      if (StepSize(dm, *T) < kRoundingFloorStep) break;
+      std::ostringstream os;
+      os << "reprojection cost does not decrease (diverging): cost " << c0 << " -> " << c1
+         << " step " << StepSize(dm, *T) << " at iteration " << it;
+      *reason = os.str();
+      return false;
+    }
+    // The offset's change counts in pixels/100 (0.01 px ~ 1e-4 rad of the criterion).
+    const double step = StepSize(scale * dm, T1) + 0.01 * std::abs(scale * d(6));
+    *R = R1;
+    *T = T1;
+    *delta = delta1;
+    X.swap(X1);
+    if (step < options_.convergence_threshold) break;
+    if (it == options_.max_iterations) {
+      std::ostringstream os;
+      os << "not converged after " << it << " iterations (last step " << step << ")";
+      *reason = os.str();
+      return false;
+    }
+  }
+  ReprojNormalOffset(cam, pts, *R, *T, X, *delta, &S, &b, &Hmx, &Hxx_inv, &gx);
+  const Matrix6d Smm = S.topLeftCorner<6, 6>();
+  const Vector6d smd = S.block<6, 1>(0, 6);
+  Eigen::LDLT<Matrix6d> lm(Smm);
+  if (lm.info() != Eigen::Success) {
+    *reason = "singular reduced normal matrix at the solution";
+    return false;
+  }
+  // This frame's information on delta (motion and points eliminated) and the
+  // motion information with delta marginalised under its posterior.
+  *frame_info = std::max(0.0, S(6, 6) - smd.dot(lm.solve(smd)));
+  *H_motion = Smm - smd * smd.transpose() / (S(6, 6) + prior_info);
+  *cost = CostReprojOffset(cam, pts, *R, *T, X, *delta);
+  return H_motion->allFinite() && std::isfinite(*cost) && std::isfinite(*frame_info);
+}
+
 Status MlSolver::DoSolve(const MotionProblem& problem, MotionEstimate* out) {
   motion3d::PointPairs pairs;
   std::string reason;
@@ -365,10 +642,30 @@ Status MlSolver::DoSolve(const MotionProblem& problem, MotionEstimate* out) {
   Matrix6d H;
   double cost = 0.0;
   int iterations = 0;
-  const bool ok = options_.residual == "3d"
-                      ? Refine3d(pairs, &R, &T, &H, &cost, &iterations, &reason)
-                      : RefineReprojection(problem, pairs, &R, &T, &H, &cost, &iterations,
-                                           &reason);
+  bool ok = false;
+  if (options_.estimate_disparity_offset) {
+    const std::size_t key = ProblemKey(problem);
+    if (has_pending_ && key != pending_key_) {
+      // A new frame: the previous frame's posterior becomes the prior.
+      delta_ = pending_delta_;
+      delta_info_ = pending_info_;
+      has_pending_ = false;
+    }
+    double delta = delta_, frame_info = 0.0;
+    ok = RefineReprojectionOffset(problem, pairs, &R, &T, &delta, &H, &frame_info, &cost,
+                                  &iterations, &reason);
+    if (ok) {
+      const double s = options_.disparity_offset_min_sigma;
+      has_pending_ = true;
+      pending_key_ = key;
+      pending_delta_ = delta;
+      pending_info_ = std::min(delta_info_ + frame_info, 1.0 / (s * s));
+    }
+  } else {
+    ok = options_.residual == "3d"
+             ? Refine3d(pairs, &R, &T, &H, &cost, &iterations, &reason)
+             : RefineReprojection(problem, pairs, &R, &T, &H, &cost, &iterations, &reason);
+  }
   out->iterations = iterations;
   if (!ok) return fail(reason);
   if (!R.allFinite() || !T.allFinite()) return fail("non-finite motion");

@@ -23,6 +23,7 @@
 // perturbation of T_prev_curr with motion3d::MatthiesToRightPerturbation().
 #pragma once
 
+#include <cmath>
 #include <memory>
 #include <string>
 
@@ -51,6 +52,24 @@ struct MlOptions {
   std::string initial_weighting = "covariance";  ///< as SchonemannOptions::weighting
   double max_rotation_sigma = 0.1;      ///< rad, 0 disables (as Schonemann)
   double max_translation_sigma = 1.0;   ///< m, 0 disables (as Schonemann)
+  /// Online self-calibration of a constant stereo disparity offset delta (px),
+  /// residual "reprojection" only (not part of Matthies' method; default off).
+  /// Model: the measured right column is uR = ideal uR + delta in both frames
+  /// (measured disparity = true disparity - delta), e.g. a small cx or
+  /// rectification error of the calibration. delta is a 7th parameter of the
+  /// two-frame bundle adjustment with a Gaussian prior N(running estimate,
+  /// running sigma^2); after each frame the prior is replaced by the frame's
+  /// posterior (recursive least squares on delta; the frame's information is
+  /// its Schur complement with the motion and points eliminated), its sigma
+  /// never below disparity_offset_min_sigma. A refit of the same frame (the
+  /// pipeline's kAfterFit loop) reuses the prior of that frame, so no frame
+  /// counts twice. Reset() restarts from the initial prior. Image data only.
+  /// (In "3d" the points would have to be rescaled by delta, which shrinks the
+  /// residuals trivially and biases delta; in pixels there is no such effect.)
+  bool estimate_disparity_offset = false;
+  double disparity_offset_initial = 0.0;  ///< px, prior mean at start/Reset, finite
+  double disparity_offset_sigma = 0.5;    ///< px, prior sigma at start/Reset, > 0
+  double disparity_offset_min_sigma = 0.02;  ///< px, floor of the running sigma, > 0
 
   template <class V>
   void ForEachField(V& v) {
@@ -62,6 +81,10 @@ struct MlOptions {
     v("initial_weighting", initial_weighting);
     v("max_rotation_sigma", max_rotation_sigma);
     v("max_translation_sigma", max_translation_sigma);
+    v("estimate_disparity_offset", estimate_disparity_offset);
+    v("disparity_offset_initial", disparity_offset_initial);
+    v("disparity_offset_sigma", disparity_offset_sigma);
+    v("disparity_offset_min_sigma", disparity_offset_min_sigma);
   }
   Status Validate() const {
     VO_VALIDATE(residual == "3d" || residual == "reprojection", "residual", residual);
@@ -74,8 +97,27 @@ struct MlOptions {
                 "initial_weighting", initial_weighting);
     VO_VALIDATE(max_rotation_sigma >= 0.0, "max_rotation_sigma", max_rotation_sigma);
     VO_VALIDATE(max_translation_sigma >= 0.0, "max_translation_sigma", max_translation_sigma);
+    VO_VALIDATE(!estimate_disparity_offset || residual == "reprojection",
+                "estimate_disparity_offset (needs residual reprojection)",
+                estimate_disparity_offset);
+    VO_VALIDATE(std::isfinite(disparity_offset_initial), "disparity_offset_initial",
+                disparity_offset_initial);
+    VO_VALIDATE(disparity_offset_sigma > 0.0, "disparity_offset_sigma", disparity_offset_sigma);
+    VO_VALIDATE(disparity_offset_min_sigma > 0.0, "disparity_offset_min_sigma",
+                disparity_offset_min_sigma);
     return OkStatus();
   }
+};
+
+/// Disparity-offset state of an "ml" solver (estimate_disparity_offset):
+/// dynamic_cast<const MlDiagnostics*>(solver.get()).
+class MlDiagnostics {
+ public:
+  virtual ~MlDiagnostics() = default;
+  /// px, the latest estimate of delta (the latest frame's posterior mean).
+  virtual double disparity_offset() const = 0;
+  /// px, its standard deviation.
+  virtual double disparity_offset_sigma() const = 0;
 };
 
 /// Registry name "ml".
