@@ -6,7 +6,7 @@
 #
 # Needs build/examples/vo_run (cmake --build build --target vo_run_program) and
 # /work/shared/data (or VO_DATA_DIR). Runs sequentially (ms/frame figures are
-# wall-clock on whatever else the machine is doing); takes several minutes.
+# wall-clock on whatever else the machine is doing); takes 10-20 minutes.
 # Prints markdown table rows; each run's folder keeps stdout.txt, eval.json,
 # stats.csv, trajectory_kitti.txt, ground_truth_kitti.txt.
 set -euo pipefail
