@@ -225,8 +225,12 @@ Status LmCloudSolver::DoSolve(const MotionProblem& problem, MotionEstimate* out)
 
   // Fixed parts come from the prior when valid (thesis 4.3: the rotation
   // from the gyro in "Translation" mode), else identity / zero.
+  // A rotation-only prior (gyro) knows nothing of the translation: in
+  // "rotation" mode the fixed translation is then zero with unknown
+  // uncertainty, not the prior's placeholder.
   const bool have_prior = problem.prior != nullptr && problem.prior->valid &&
-                          problem.prior->T_prev_curr.matrix().allFinite();
+                          problem.prior->T_prev_curr.matrix().allFinite() &&
+                          !(rotation_only && problem.prior->rotation_only);
   Eigen::Isometry3d T_fixed = Eigen::Isometry3d::Identity();
   if (have_prior) T_fixed = problem.prior->T_prev_curr;
   // Start of the free parts: previous solver's estimate, else prior, else
@@ -334,6 +338,15 @@ Status LmCloudSolver::DoSolve(const MotionProblem& problem, MotionEstimate* out)
       Eigen::MatrixXd Gf(6, k);
       for (int c = 0; c < k; ++c) Gf.col(c) = G.col(free[c]);
       Matrix6d cov = Gf * Sp * Gf.transpose();
+      cov = 0.5 * (cov + cov.transpose());
+      // Observability is a property of the ESTIMATED block only: check it
+      // before the fixed block is filled in (a loose prior on a fixed part
+      // must not fail the frame).
+      if (!cov.allFinite()) return fail("non-finite covariance");
+      if (!motion3d::CheckObservable(cov, options_.max_rotation_sigma,
+                                     options_.max_translation_sigma, &reason)) {
+        return fail(reason);
+      }
       bool valid = true;
       if (k < 6) {
         if (have_prior) {
@@ -344,12 +357,7 @@ Status LmCloudSolver::DoSolve(const MotionProblem& problem, MotionEstimate* out)
           valid = false;  // fixed to identity/zero: its uncertainty is unknown
         }
       }
-      cov = 0.5 * (cov + cov.transpose());
       if (valid && cov.allFinite()) {
-        if (!motion3d::CheckObservable(cov, options_.max_rotation_sigma,
-                                       options_.max_translation_sigma, &reason)) {
-          return fail(reason);
-        }
         out->covariance = cov;
         out->covariance_valid = true;
       }

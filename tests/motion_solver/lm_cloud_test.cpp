@@ -108,6 +108,20 @@ TEST(LmCloud, TranslationAndRotationModes) {
   ASSERT_TRUE(e.success) << e.failure_reason;
   EXPECT_LE(RightPerturbationError(e.T_prev_curr, Tr).norm(), 1e-9);
   EXPECT_LT(e.T_prev_curr.translation().norm(), 1e-15);
+  // Regression: a rotation-only (gyro) prior with a huge placeholder
+  // translation variance must neither fix the translation nor fail the frame
+  // as "not observable" (it failed every EuRoC frame before).
+  MotionPrior gyro;
+  gyro.valid = true;
+  gyro.rotation_only = true;
+  gyro.T_prev_curr.linear() = Tr.linear();
+  gyro.T_prev_curr.translation() = Eigen::Vector3d(5, 5, 5);
+  gyro.covariance = Matrix6d::Identity() * 1e6;
+  gyro.covariance.topLeftCorner<3, 3>() = Eigen::Matrix3d::Identity() * 1e-6;
+  e = SolveWith(**solver, sr, cam, &gyro);
+  ASSERT_TRUE(e.success) << e.failure_reason;
+  EXPECT_LE(RightPerturbationError(e.T_prev_curr, Tr).norm(), 1e-9);
+  EXPECT_LT(e.T_prev_curr.translation().norm(), 1e-15);
 }
 
 TEST(LmCloud, BadInputFailsWithReason) {
