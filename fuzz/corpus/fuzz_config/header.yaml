@@ -1,0 +1,4 @@
+%YAML:1.0
+---
+motion_solvers: [ schonemann, { name: ml } ]
+outlier_rejectors: []

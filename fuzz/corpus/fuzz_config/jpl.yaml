@@ -1,0 +1,26 @@
+# JPL (Larry Matthies / Yang Cheng VisOdom) pipeline, faithful to Doc 6.5:
+# Förstner grid selection (Larry's 10x10 grid; Yang used 200 features), pyramid
+# epipolar correlation with nav_corimg, ray gaps and 3-D covariances, the
+# predicted-window tracker with local homography refinement, stereo re-match,
+# rigidity test #1, Schönemann's weighted SVD fit, ML refinement (step 6) and
+# rigidity test #2 with refits.
+pipeline:
+  min_inliers: 8
+  max_refits: 3
+  fallback: constant_velocity
+  prediction: constant_velocity
+detector:
+  name: forstner
+  options: { grid_rows: 10, grid_cols: 10, max_features: 200 }
+stereo_matcher:
+  name: pyramid_correlation
+  options: { levels: [ 1, 0 ] }
+tracker:
+  name: predicted_correlation
+  options: { refine: homography }
+outlier_rejectors:
+  - rigidity
+  - residual_rigidity
+motion_solvers:
+  - { name: schonemann, options: { weighting: covariance } }
+  - { name: ml, options: { residual: "3d" } }

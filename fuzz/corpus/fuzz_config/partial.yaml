@@ -1,0 +1,2 @@
+pipeline: { min_inliers: 8 }
+detector: { name: forstner, options: { grid_rows: 2 } }

@@ -1,0 +1,3 @@
+detector:
+  name: forstner
+   options: [1, 2
