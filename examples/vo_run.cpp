@@ -28,6 +28,7 @@ namespace {
 const char* kUsage =
     "usage: vo_run --config FILE (--kitti DIR | --euroc DIR | --simulate NAME) --out DIR\n"
     "              [--first N] [--last M] [--step S] [--frames N] [--seed S] [--quiet]\n"
+    "              [--lengths L1,L2,...] [--imu-prior [--gyro-bias-from-first S]]\n"
     "\n"
     "Runs the visual odometry pipeline described by FILE (see configs/) on a sequence.\n"
     "  --config FILE     pipeline preset (YAML), e.g. configs/best.yaml\n"
@@ -44,6 +45,10 @@ const char* kUsage =
     "  --seed S          synthetic world seed (default 1)\n"
     "  --lengths L1,L2   evaluation segment lengths in metres (default: KITTI 100..800 m,\n"
     "                    or the lengths that fit a short sequence)\n"
+    "  --imu-prior       EuRoC: give the pipeline the gyro-integrated rotation prior\n"
+    "                    (off by default: the raw gyro is biased)\n"
+    "  --gyro-bias-from-first S  with --imu-prior: remove the mean gyro rate of the\n"
+    "                    first S seconds (the platform must be still then)\n"
     "  --quiet           no progress line\n"
     "Exit status: 0 success; 2 bad arguments or input; 3 the run stopped on a bad frame\n"
     "(every pose computed before it is kept in the output files).\n";
@@ -90,6 +95,8 @@ struct Args {
   std::string config, kitti, euroc, simulate, out;
   int first = 0, last = -1, step = 1, frames = -1, seed = 1;
   bool quiet = false;
+  bool imu_prior = false;
+  double gyro_bias_seconds = 0.0;
   std::vector<double> lengths;
 };
 
@@ -111,7 +118,21 @@ vo::Status OpenSource(const Args& a, Source* src) {
   }
   if (!a.euroc.empty()) {
     VO_ASSIGN_OR_RETURN(vo::EurocSequence seq, vo::EurocSequence::Open(a.euroc));
+    if (a.imu_prior && a.gyro_bias_seconds > 0 && seq.size() > 0) {
+      // The platform is assumed still for the first S seconds: their mean gyro
+      // rate is the bias (EuRoC sequences start on the ground).
+      const std::int64_t t0 = seq.timestamp_ns(0);
+      const std::int64_t t1 = t0 + static_cast<std::int64_t>(a.gyro_bias_seconds * 1e9);
+      VO_ASSIGN_OR_RETURN(Eigen::Vector3d bias, seq.MeanGyro(t0, t1));
+      vo::EurocOptions eo;
+      eo.gyro_bias = {bias.x(), bias.y(), bias.z()};
+      VO_ASSIGN_OR_RETURN(seq, vo::EurocSequence::Open(a.euroc, eo));
+      src->warnings.push_back("gyro bias from the first " + std::to_string(a.gyro_bias_seconds) +
+                              " s: " + std::to_string(bias.x()) + " " + std::to_string(bias.y()) +
+                              " " + std::to_string(bias.z()) + " rad/s");
+    }
     auto shared = std::make_shared<vo::EurocSequence>(std::move(seq));
+    const bool use_imu = a.imu_prior;
     const int last = a.last < 0 ? shared->size() - 1 : std::min(a.last, shared->size() - 1);
     std::vector<int> idx;
     for (int i = a.first; i <= last; i += a.step) idx.push_back(i);
@@ -124,10 +145,11 @@ vo::Status OpenSource(const Args& a, Source* src) {
       for (int i : idx) src->ground_truth.push_back(T0_inv * shared->ground_truth()[static_cast<std::size_t>(i)]);
     }
     for (int i : idx) src->timestamps.push_back(1e-9 * static_cast<double>(shared->timestamp_ns(i) - shared->timestamp_ns(idx.front())));
-    src->read = [shared, idx](int i) -> vo::StatusOr<vo::StereoFrame> {
+    src->read = [shared, idx, use_imu](int i) -> vo::StatusOr<vo::StereoFrame> {
       VO_ASSIGN_OR_RETURN(vo::StereoFrame f, shared->Read(idx[static_cast<std::size_t>(i)]));
       f.index = i;
-      if (i > 0) {
+      f.prior = vo::MotionPrior();
+      if (use_imu && i > 0) {
         // Gyro rotation prior between the two selected frames, when the IMU is there.
         auto prior = shared->GyroPrior(shared->timestamp_ns(idx[static_cast<std::size_t>(i - 1)]),
                                        shared->timestamp_ns(idx[static_cast<std::size_t>(i)]));
@@ -185,9 +207,12 @@ int main(int argc, char** argv) {
       return 0;
     } else if (k == "--quiet") {
       a.quiet = true;
+    } else if (k == "--imu-prior") {
+      a.imu_prior = true;
     } else if (k == "--config" || k == "--kitti" || k == "--euroc" || k == "--simulate" ||
                k == "--out" || k == "--first" || k == "--last" || k == "--step" ||
-               k == "--frames" || k == "--seed" || k == "--lengths") {
+               k == "--frames" || k == "--seed" || k == "--lengths" ||
+               k == "--gyro-bias-from-first") {
       if (!value(&v)) return Fail(k + " needs a value (see --help)");
       bool ok = true;
       if (k == "--config") a.config = v;
@@ -200,6 +225,11 @@ int main(int argc, char** argv) {
       if (k == "--step") ok = ParseInt(v, 1, 100000, &a.step);
       if (k == "--frames") ok = ParseInt(v, 2, 1000000, &a.frames);
       if (k == "--seed") ok = ParseInt(v, 0, 2000000000, &a.seed);
+      if (k == "--gyro-bias-from-first") {
+        char* end = nullptr;
+        a.gyro_bias_seconds = std::strtod(v.c_str(), &end);
+        ok = !v.empty() && *end == '\0' && a.gyro_bias_seconds > 0 && a.gyro_bias_seconds < 3600;
+      }
       if (k == "--lengths") {
         a.lengths.clear();
         std::size_t pos = 0;
@@ -249,7 +279,9 @@ int main(int argc, char** argv) {
   }
   auto kitti_out = vo::TrajectoryWriter::Open(a.out + "/trajectory_kitti.txt", vo::TrajectoryFormat::kKitti);
   auto tum_out = vo::TrajectoryWriter::Open(a.out + "/trajectory_tum.txt", vo::TrajectoryFormat::kTum);
-  auto stats_out = vo::FrameStatsWriter::Open(a.out + "/stats.csv");
+  auto stats_out = vo::FrameStatsWriter::Open(
+      a.out + "/stats.csv",
+      {"tracker", "detector", "stereo_matcher", "outlier_rejector", "motion_solver"});
   if (!kitti_out.ok()) return Fail(kitti_out.status().message());
   if (!tum_out.ok()) return Fail(tum_out.status().message());
   if (!stats_out.ok()) return Fail(stats_out.status().message());

@@ -174,7 +174,9 @@ std::string Num(double v) {
 
 Status FrameStatsWriter::WriteHeader() {
   std::string h = "frame,success,failure_reason,fallback,features,matches,inliers";
-  for (const auto& s : stages_) h += "," + CsvQuote(s + "_ms");
+  for (const auto& s : stages_) {
+    h += "," + CsvQuote(s + "_ms") + "," + CsvQuote(s + "_in") + "," + CsvQuote(s + "_out");
+  }
   h += ",other_ms,total_ms,cov_rx,cov_ry,cov_rz,cov_tx,cov_ty,cov_tz";
   if (std::fprintf(file_, "%s\n", h.c_str()) < 0) return DataLossError(path_ + ": write failed");
   header_written_ = true;
@@ -189,7 +191,11 @@ Status FrameStatsWriter::Append(const MotionResult& r) {
     }
     VO_RETURN_IF_ERROR(WriteHeader());
   }
+  // Per column: summed ms, the input count of the FIRST call of that stage
+  // in the frame and the output count of its LAST call (e.g. rejectors in a
+  // chain: matches in, survivors out).
   std::vector<double> ms(stages_.size(), 0.0);
+  std::vector<int> in(stages_.size(), 0), out(stages_.size(), 0);
   std::vector<bool> seen(stages_.size(), false);
   double other = 0.0;
   for (const auto& s : r.stages) {
@@ -197,6 +203,8 @@ Status FrameStatsWriter::Append(const MotionResult& r) {
     for (std::size_t k = 0; k < stages_.size(); ++k) {
       if (stages_[k] == s.stage) {
         ms[k] += s.ms;
+        if (!seen[k]) in[k] = s.input_count;
+        out[k] = s.output_count;
         seen[k] = true;
         found = true;
         break;
@@ -208,7 +216,10 @@ Status FrameStatsWriter::Append(const MotionResult& r) {
                     CsvQuote(r.failure_reason) + "," + CsvQuote(r.fallback) + "," +
                     std::to_string(r.num_features) + "," + std::to_string(r.num_matches) + "," +
                     std::to_string(r.num_inliers);
-  for (std::size_t k = 0; k < stages_.size(); ++k) row += "," + (seen[k] ? Num(ms[k]) : "");
+  for (std::size_t k = 0; k < stages_.size(); ++k) {
+    row += seen[k] ? "," + Num(ms[k]) + "," + std::to_string(in[k]) + "," + std::to_string(out[k])
+                   : std::string(",,,");
+  }
   row += "," + Num(other) + "," + Num(r.total_ms);
   for (int k = 0; k < 6; ++k) row += "," + (r.covariance_valid ? Num(r.covariance(k, k)) : "");
   if (std::fprintf(file_, "%s\n", row.c_str()) < 0 || std::fflush(file_) != 0) {

@@ -74,7 +74,9 @@ class TrajectoryWriter {
 
 /// Per-frame statistics CSV, one row per MotionResult, flushed per row.
 /// Columns: frame,success,failure_reason,fallback,features,matches,inliers,
-/// <stage>_ms for each stage name,total_ms,cov_rx,cov_ry,cov_rz,cov_tx,cov_ty,
+/// <stage>_ms,<stage>_in,<stage>_out for each stage name (summed ms; input
+/// count of the first call, output count of the last call of that stage in the
+/// frame),other_ms,total_ms,cov_rx,cov_ry,cov_rz,cov_tx,cov_ty,
 /// cov_tz (the covariance diagonal: rad^2 then m^2; empty when not valid).
 /// The stage columns are `stage_names` if given, else the stages of the first
 /// result; a stage that appears later and is not a column is added to
