@@ -147,11 +147,13 @@ TEST_P(PresetTest, RunsTheSyntheticDriveWithinBoundAndDeterministically) {
   EXPECT_LE(e->t_err_pct, GetParam().sim_t_err_pct);
 }
 
-// Bounds are the issue's targets where the preset meets them (issue 7: jpl and
-// johansson t_err <= 2 % on kitti-06); see docs/results.md for measured values.
+// Bounds are issue 7's targets: jpl and johansson t_err <= 2 % on kitti-06,
+// best t_err <= 0.7 % and r_err <= 0.02 deg/m; best <= 0.5 % on the (short,
+// 150-frame) synthetic drive. Measured values: docs/results.md.
 INSTANTIATE_TEST_SUITE_P(Configs, PresetTest,
                          ::testing::Values(Preset{"jpl", 2.0, 0.05, 2.0},
-                                           Preset{"johansson", 2.0, 0.10, 2.0}),
+                                           Preset{"johansson", 2.0, 0.10, 2.0},
+                                           Preset{"best", 0.7, 0.02, 0.5}),
                          [](const ::testing::TestParamInfo<Preset>& i) { return std::string(i.param.name); });
 
 }  // namespace
