@@ -36,6 +36,11 @@ StatusOr<ConfigNode> OpenStorage(const std::string& source, int flags,
       }
     }
     return InvalidArgumentError(name + ": YAML syntax error: " + message + " " + where);
+  } catch (const std::exception& e) {
+    // cv::FileStorage can also throw standard exceptions on malformed input
+    // (std::length_error for an empty flow-map key, found by fuzzing).
+    return InvalidArgumentError(name + ": YAML syntax error: the parser failed (" + e.what() +
+                                "); look for an empty key or an unbalanced bracket");
   }
   cv::FileNode root = storage->root();
   return ConfigNode(storage, root, name, "");
@@ -51,8 +56,60 @@ StatusOr<ConfigNode> ConfigNode::LoadFile(const std::string& path) {
   return LoadString(ss.str(), path);
 }
 
+namespace {
+
+// cv::FileStorage (OpenCV 4.6) loops forever on some malformed documents
+// found by fuzzing (fuzz/corpus/fuzz_config: an indented first line followed
+// by a "-" line; a "..." document-end marker followed by more text). vo
+// configs are one YAML map whose keys start at column 0, so such inputs are
+// refused here, with the line, before OpenCV sees them.
+Status PreflightYaml(const std::string& text, const std::string& name) {
+  std::size_t pos = 0;
+  int line_no = 0;
+  bool header_done = false;
+  bool seen_content = false;
+  while (pos <= text.size()) {
+    const std::size_t end = std::min(text.find('\n', pos), text.size());
+    std::string line = text.substr(pos, end - pos);
+    ++line_no;
+    pos = end + 1;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const std::size_t first = line.find_first_not_of(" \t");
+    const bool blank = first == std::string::npos || line[first] == '#';
+    if (!header_done && line_no == 1 && line.rfind("%YAML", 0) == 0) continue;
+    if (!header_done && line_no == 2 && line.rfind("---", 0) == 0) {
+      header_done = true;
+      continue;
+    }
+    header_done = true;
+    if (blank) {
+      if (end == text.size()) break;
+      continue;
+    }
+    const std::string trimmed = line.substr(first);
+    if (trimmed.rfind("...", 0) == 0 || trimmed.rfind("---", 0) == 0 || trimmed[0] == '%') {
+      return InvalidArgumentError(name + ":" + std::to_string(line_no) +
+                                  ": YAML document markers and directives are not supported "
+                                  "(a config is a single map)");
+    }
+    if (!seen_content) {
+      seen_content = true;
+      if (first != 0 || trimmed[0] == '-') {
+        return InvalidArgumentError(name + ":" + std::to_string(line_no) +
+                                    ": the top level of a config must be a map whose keys start "
+                                    "at column 0");
+      }
+    }
+    if (end == text.size()) break;
+  }
+  return OkStatus();
+}
+
+}  // namespace
+
 StatusOr<ConfigNode> ConfigNode::LoadString(const std::string& yaml,
                                             const std::string& name) {
+  VO_RETURN_IF_ERROR(PreflightYaml(yaml, name));
   std::string text = yaml;
   int added = 0;
   // cv::FileStorage wants the "%YAML:1.0" directive; accept plain YAML too.

@@ -104,10 +104,9 @@ TEST_F(BadConfig, PresetWithATypoedStageNameAndKey) {
 }
 
 // Fuzzing finding (fuzz_config, 2026-12-13): an empty key in a flow map makes
-// cv::FileStorage throw std::length_error, which ConfigNode::LoadString lets
-// escape (it catches only cv::Exception). Enable after the fix in
-// src/core/config.cpp (catch std::exception in OpenStorage()).
-TEST_F(BadConfig, DISABLED_EmptyFlowKeyIsAnErrorNotAThrow) {
+// cv::FileStorage throw std::length_error; ConfigNode::LoadString now catches
+// std::exception too.
+TEST_F(BadConfig, EmptyFlowKeyIsAnErrorNotAThrow) {
   for (const char* yaml : {"{ : 8 }\n", "detector: { : 8 }\n"}) {
     StatusOr<ConfigNode> r = InvalidArgumentError("not run");
     EXPECT_NO_THROW(r = ConfigNode::LoadString(yaml, "bad.yaml")) << yaml;
@@ -115,10 +114,18 @@ TEST_F(BadConfig, DISABLED_EmptyFlowKeyIsAnErrorNotAThrow) {
   }
 }
 
-// Fuzzing finding (fuzz_config): OpenCV 4.6's YAML parser loops forever on
-// " -d\ny\n-". Disabled: it would hang the suite. See docs/robustness.md.
-TEST_F(BadConfig, DISABLED_DashScalarLineDoesNotHang) {
-  ExpectError("dash scalar", ConfigNode::LoadString(" -d\ny\n-", "bad.yaml").status(), {"bad.yaml"});
+// Fuzzing findings (fuzz_config): OpenCV 4.6's YAML parser loops forever on
+// " -d\ny\n-" and on "...\n-"; ConfigNode::LoadString refuses both shapes
+// (indented first line, document markers) before OpenCV sees them.
+TEST_F(BadConfig, InputsThatHangOpenCvAreRefusedWithTheLine) {
+  ExpectError("dash scalar", ConfigNode::LoadString(" -d\ny\n-", "bad.yaml").status(),
+              {"bad.yaml:1", "column 0"});
+  ExpectError("document end", ConfigNode::LoadString("...\n-", "bad.yaml").status(),
+              {"bad.yaml:1", "document markers"});
+  ExpectError("document end later", ConfigNode::LoadString("a: 1\n...\n-", "bad.yaml").status(),
+              {"bad.yaml:2", "document markers"});
+  // A leading %YAML header and comments/blank lines stay accepted.
+  EXPECT_TRUE(ConfigNode::LoadString("%YAML:1.0\n---\n# c\n\na: 1\n", "ok.yaml").ok());
 }
 
 // ---- calibration ----------------------------------------------------------------
