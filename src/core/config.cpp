@@ -60,9 +60,10 @@ namespace {
 
 // cv::FileStorage (OpenCV 4.6) loops forever on some malformed documents
 // found by fuzzing (fuzz/corpus/fuzz_config: an indented first line followed
-// by a "-" line; a "..." document-end marker followed by more text). vo
-// configs are one YAML map whose keys start at column 0, so such inputs are
-// refused here, with the line, before OpenCV sees them.
+// by a "-" line; a "..." document-end marker followed by more text; a
+// top-level flow map followed by more text). vo configs are one block-style
+// YAML map whose keys start at column 0, so such inputs are refused here,
+// with the line, before OpenCV sees them.
 Status PreflightYaml(const std::string& text, const std::string& name) {
   std::size_t pos = 0;
   int line_no = 0;
@@ -94,10 +95,10 @@ Status PreflightYaml(const std::string& text, const std::string& name) {
     }
     if (!seen_content) {
       seen_content = true;
-      if (first != 0 || trimmed[0] == '-') {
+      if (first != 0 || trimmed[0] == '-' || trimmed[0] == '{' || trimmed[0] == '[') {
         return InvalidArgumentError(name + ":" + std::to_string(line_no) +
-                                    ": the top level of a config must be a map whose keys start "
-                                    "at column 0");
+                                    ": the top level of a config must be a block map whose keys "
+                                    "start at column 0 (not indented, not '-', '{' or '[')");
       }
     }
     if (end == text.size()) break;

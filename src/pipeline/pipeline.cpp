@@ -61,7 +61,13 @@ Status CreateStage(const ConfigNode& node, std::unique_ptr<StageT>* out) {
   StageSpec spec;
   VO_RETURN_IF_ERROR(ReadStageSpec(node, &spec));
   StatusOr<std::unique_ptr<StageT>> stage = Registry<StageT>::Create(spec.name, spec.options);
-  if (!stage.ok()) return stage.status().WithContext(node.Where());
+  if (!stage.ok()) {
+    // Option errors already say "<file>: <key path>"; others (unknown name)
+    // get the stage's location.
+    const Status& st = stage.status();
+    if (!node.file().empty() && st.message().rfind(node.file() + ":", 0) == 0) return st;
+    return st.WithContext(node.Where());
+  }
   *out = std::move(stage).value();
   return OkStatus();
 }
@@ -400,6 +406,24 @@ StatusOr<MotionResult> Pipeline::Impl::Process(const std::vector<StereoFrame>& f
   const auto t_frame = Clock::now();
   MotionResult result;
   result.frame_index = frame.index;
+  // A camera that repeats its previous image while its partner's image
+  // changed is frozen: its stereo geometry is wrong, so the frame fails and
+  // the head restarts from the next frame (a fully repeated pair is a
+  // duplicated frame, which is fine: it measures zero motion).
+  std::string frozen;
+  for (std::size_t k = 0; k < heads.size(); ++k) {
+    PipelineHead& h = heads[k];
+    if (has_prev && frozen.empty() && !h.prev.left_pyramid.empty() &&
+        !h.prev.right_pyramid.empty()) {
+      const bool same_left = cv::norm(frames[k].left, h.prev.left(), cv::NORM_INF) == 0.0;
+      const bool same_right = cv::norm(frames[k].right, h.prev.right(), cv::NORM_INF) == 0.0;
+      if (same_left != same_right) {
+        frozen = std::string(same_left ? "left" : "right") +
+                 " image identical to the previous frame's while the other changed (camera "
+                 "frozen?)" + h.tag;
+      }
+    }
+  }
   for (std::size_t k = 0; k < heads.size(); ++k) {
     PipelineHead& h = heads[k];
     h.curr.ClearFeatures();
@@ -456,7 +480,16 @@ StatusOr<MotionResult> Pipeline::Impl::Process(const std::vector<StereoFrame>& f
   std::vector<StereoFeature> P, Q;
   std::vector<std::uint8_t> inlier;
   std::vector<std::size_t> head_offset;
+  if (!frozen.empty()) failure = frozen;
   for (PipelineHead& h : heads) {
+    if (!frozen.empty()) {
+      // No front end on a frozen frame: nothing is carried to the next one.
+      h.matches.clear();
+      h.P.clear();
+      h.Q.clear();
+      h.inlier.clear();
+      continue;
+    }
     TrackingInput hin = tin;
     hin.prev = &h.prev;
     hin.curr = &h.curr;

@@ -194,9 +194,12 @@ TEST(KittiFaults, OneCameraFrozen) {
     }
     RunResult r = RunPreset(preset, s, "frozen_right");
     for (int i = kFault; i < kFault + 3; ++i) ExpectReported(r, s, i, "frozen_right/" + preset);
-    // best accepts the first two frozen frames (covariance 26x and 300x the
-    // good frames) and integrates a wrong motion: 1.8 m final error.
-    Check(r, preset, kFault + 2, 2.0, 2.0, "frozen_right");
+    // Detected by the pipeline (frames fail with "camera frozen?"); before
+    // that check best integrated a wrong motion (1.8 m final error).
+    for (int i = kFault; i < kFault + 3; ++i) {
+      EXPECT_FALSE(r.results.at(static_cast<std::size_t>(i)).success) << preset << " frame " << i;
+    }
+    Check(r, preset, kFault + 2, 0.3, 1.0, "frozen_right");
   }
 }
 

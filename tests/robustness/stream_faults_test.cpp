@@ -238,14 +238,13 @@ TEST(StreamFaults, OneCameraFrozen) {
     }
     RunResult r = RunPreset(preset, s, "frozen_right");
     for (int i = kFault; i < kFault + 3; ++i) ExpectReported(r, s, i, "frozen_right/" + preset);
-    if (preset == "johansson") {
-      // KNOWN ISSUE (docs/robustness.md): johansson accepts the frozen frames
-      // (success, covariance trace 10-250x the good frames, so they ARE
-      // flagged) and integrates a wrong motion: final error ~4.5 m / 58 deg.
-      // Nothing in that chain checks stereo consistency against the previous
-      // frame. Only recovery is checked here, not the error bound.
-      ExpectRecovers(r, kFault + 2, 1e9, 1e9, "frozen_right/" + preset);
-      continue;
+    // The pipeline detects the frozen camera (one image repeats while the
+    // other changes) and fails those frames; before that check johansson
+    // integrated a wrong motion (4.5 m / 58 deg final error).
+    for (int i = kFault; i < kFault + 3; ++i) {
+      EXPECT_FALSE(r.results.at(static_cast<std::size_t>(i)).success) << preset << " frame " << i;
+      EXPECT_NE(r.results.at(static_cast<std::size_t>(i)).failure_reason.find("frozen"),
+                std::string::npos);
     }
     ExpectRecoversVsClean(r, preset, kFault + 2, 0.10, 2.0, "frozen_right");
   }
