@@ -1,14 +1,16 @@
 #!/usr/bin/env bash
 # AddressSanitizer + UndefinedBehaviorSanitizer build and test run.
 #
-#   scripts/sanitize.sh [ctest -R regex]
+#   scripts/sanitize.sh [target-regex]
 #
 # Configures build-asan/ with -DVO_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo
 # (examples and benchmarks off), builds the library and every test (each
 # build step under /tmp/vo-build.lock, one test folder at a time so other
-# builds in the tree can interleave), then runs ctest. With an argument only
-# the tests matching the regex run. Any sanitizer report fails the test that
-# produced it (halt_on_error, -fno-sanitize-recover=undefined).
+# builds in the tree can interleave), then runs ctest. With an argument, only
+# the test executables whose target name (vo_<folder>_<name>_test) matches the
+# regex are built and run (CI runs a representative subset this way). Any
+# sanitizer report fails the test that produced it (halt_on_error,
+# -fno-sanitize-recover=undefined).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 regex=${1:-}
@@ -20,10 +22,15 @@ for dir in tests/*/; do
   d=$(basename "$dir")
   targets=$(cd "$dir" && ls *_test.cpp 2>/dev/null | sed "s/\.cpp$//; s/^/vo_${d}_/" || true)
   [ -z "$targets" ] && continue
-  if [ -n "$regex" ] && ! echo "$targets" | grep -Eq "$regex"; then continue; fi
+  if [ -n "$regex" ]; then
+    targets=$(echo "$targets" | grep -E "$regex" || true)
+    [ -z "$targets" ] && continue
+  fi
   # Folders with extra targets (plugins) are built whole.
   extra=""
   [ "$d" = pipeline ] && extra="vo_wrong_version_plugin vo_not_a_plugin"
+  # shellcheck disable=SC2086
+  targets=$(echo $targets)
   # shellcheck disable=SC2086
   flock /tmp/vo-build.lock cmake --build build-asan -j2 --target $targets $extra
 done
@@ -31,7 +38,14 @@ export ASAN_OPTIONS=${ASAN_OPTIONS:-halt_on_error=1:detect_leaks=1:abort_on_erro
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 cd build-asan
 if [ -n "$regex" ]; then
-  ctest --output-on-failure -j2 --timeout 1800 -R "$regex"
+  status=0
+  for exe in $(find tests -type f -executable -name 'vo_*_test' | sort); do
+    name=$(basename "$exe")
+    echo "$name" | grep -Eq "$regex" || continue
+    echo "== $name"
+    (cd "$(dirname "$exe")" && "./$name" --gtest_brief=1) || status=1
+  done
+  exit $status
 else
   ctest --output-on-failure -j2 --timeout 1800
 fi
