@@ -2,6 +2,7 @@
 #include "vo/config.h"
 
 #include <cmath>
+#include <cctype>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -61,7 +62,7 @@ namespace {
 // cv::FileStorage (OpenCV 4.6) loops forever on some malformed documents
 // found by fuzzing (fuzz/corpus/fuzz_config: an indented first line followed
 // by a "-" line; a "..." document-end marker followed by more text; a
-// top-level flow map followed by more text). vo configs are one block-style
+// top-level flow map or a tag ('!') followed by more text). vo configs are one block-style
 // YAML map whose keys start at column 0, so such inputs are refused here,
 // with the line, before OpenCV sees them.
 Status PreflightYaml(const std::string& text, const std::string& name) {
@@ -95,10 +96,15 @@ Status PreflightYaml(const std::string& text, const std::string& name) {
     }
     if (!seen_content) {
       seen_content = true;
-      if (first != 0 || trimmed[0] == '-' || trimmed[0] == '{' || trimmed[0] == '[') {
+      // The first line must be "key: …" with a plain or quoted key at column 0
+      // (fuzzing found hangs for first lines starting with '-', '{', '[', '!'
+      // and indentation).
+      const unsigned char c0 = static_cast<unsigned char>(trimmed[0]);
+      const bool key_start = std::isalnum(c0) || c0 == '_' || c0 == '"' || c0 == '\'';
+      if (first != 0 || !key_start || trimmed.find(':') == std::string::npos) {
         return InvalidArgumentError(name + ":" + std::to_string(line_no) +
-                                    ": the top level of a config must be a block map whose keys "
-                                    "start at column 0 (not indented, not '-', '{' or '[')");
+                                    ": the first line of a config must be 'key: value' with the key "
+                                    "at column 0 (the top level is a block map)");
       }
     }
     if (end == text.size()) break;

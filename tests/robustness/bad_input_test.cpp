@@ -126,6 +126,8 @@ TEST_F(BadConfig, InputsThatHangOpenCvAreRefusedWithTheLine) {
               {"bad.yaml:2", "document markers"});
   ExpectError("top-level flow map", ConfigNode::LoadString("{\xa0:y}u  -\n ", "bad.yaml").status(),
               {"bad.yaml:1", "column 0"});
+  ExpectError("top-level tag", ConfigNode::LoadString("!e -y\n@  -\n#", "bad.yaml").status(),
+              {"bad.yaml:1", "column 0"});
   // A leading %YAML header and comments/blank lines stay accepted.
   EXPECT_TRUE(ConfigNode::LoadString("%YAML:1.0\n---\n# c\n\na: 1\n", "ok.yaml").ok());
 }
