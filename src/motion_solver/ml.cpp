@@ -230,6 +230,37 @@ bool Whitening(ReprojPoint* p) {
   return true;
 }
 
+// The pixel observations (whitened) and the initial previous-frame points of
+// the two-frame bundle adjustment; false with a reason on unusable input.
+bool PrepareReprojection(const MotionProblem& problem, const motion3d::PointPairs& pairs,
+                         std::vector<ReprojPoint>* pts_out, std::vector<Eigen::Vector3d>* X_out,
+                         std::string* reason) {
+  std::vector<ReprojPoint>& pts = *pts_out;
+  std::vector<Eigen::Vector3d>& X = *X_out;
+  pts.assign(pairs.size(), ReprojPoint());
+  X.assign(pairs.size(), Eigen::Vector3d::Zero());
+  for (int i = 0; i < pairs.size(); ++i) {
+    const int k = pairs.index[i];
+    if (!PixelInformation((*problem.prev)[k], &pts[i].z_prev, &pts[i].W_prev) ||
+        !PixelInformation((*problem.curr)[k], &pts[i].z_curr, &pts[i].W_curr)) {
+      *reason = "non-finite pixel observation or 2x2 covariance not positive definite at "
+                "correspondence " + std::to_string(k);
+      return false;
+    }
+    if (!(pairs.P[i].z() > 0.0) || !(pairs.Q[i].z() > 0.0)) {
+      *reason = "point behind the camera at correspondence " + std::to_string(k);
+      return false;
+    }
+    X[i] = pairs.P[i];
+    if (!Whitening(&pts[i])) {
+      *reason = "pixel information not positive definite at correspondence " +
+                std::to_string(k);
+      return false;
+    }
+  }
+  return true;
+}
+
 double CostReproj(const StereoCamera& cam, const std::vector<ReprojPoint>& pts,
                   const Eigen::Matrix3d& R, const Eigen::Vector3d& T,
                   const std::vector<Eigen::Vector3d>& X) {
@@ -310,27 +341,9 @@ bool MlSolver::RefineReprojection(const MotionProblem& problem,
                                   Eigen::Vector3d* T, Matrix6d* H_motion, double* cost,
                                   int* iterations, std::string* reason) const {
   const StereoCamera& cam = *problem.camera;
-  std::vector<ReprojPoint> pts(pairs.size());
-  std::vector<Eigen::Vector3d> X(pairs.size());
-  for (int i = 0; i < pairs.size(); ++i) {
-    const int k = pairs.index[i];
-    if (!PixelInformation((*problem.prev)[k], &pts[i].z_prev, &pts[i].W_prev) ||
-        !PixelInformation((*problem.curr)[k], &pts[i].z_curr, &pts[i].W_curr)) {
-      *reason = "non-finite pixel observation or 2x2 covariance not positive definite at "
-                "correspondence " + std::to_string(k);
-      return false;
-    }
-    if (!(pairs.P[i].z() > 0.0) || !(pairs.Q[i].z() > 0.0)) {
-      *reason = "point behind the camera at correspondence " + std::to_string(k);
-      return false;
-    }
-    X[i] = pairs.P[i];
-    if (!Whitening(&pts[i])) {
-      *reason = "pixel information not positive definite at correspondence " +
-                std::to_string(k);
-      return false;
-    }
-  }
+  std::vector<ReprojPoint> pts;
+  std::vector<Eigen::Vector3d> X;
+  if (!PrepareReprojection(problem, pairs, &pts, &X, reason)) return false;
   Matrix6d S;
   Vector6d b;
   std::vector<Eigen::Matrix<double, 6, 3>> Hmx;
@@ -491,27 +504,9 @@ bool MlSolver::RefineReprojectionOffset(const MotionProblem& problem,
                                         std::string* reason) const {
   const StereoCamera& cam = *problem.camera;
   const double prior_mean = delta_, prior_info = delta_info_;
-  std::vector<ReprojPoint> pts(pairs.size());
-  std::vector<Eigen::Vector3d> X(pairs.size());
-  for (int i = 0; i < pairs.size(); ++i) {
-    const int k = pairs.index[i];
-    if (!PixelInformation((*problem.prev)[k], &pts[i].z_prev, &pts[i].W_prev) ||
-        !PixelInformation((*problem.curr)[k], &pts[i].z_curr, &pts[i].W_curr)) {
-      *reason = "non-finite pixel observation or 2x2 covariance not positive definite at "
-                "correspondence " + std::to_string(k);
-      return false;
-    }
-    if (!(pairs.P[i].z() > 0.0) || !(pairs.Q[i].z() > 0.0)) {
-      *reason = "point behind the camera at correspondence " + std::to_string(k);
-      return false;
-    }
-    X[i] = pairs.P[i];
-    if (!Whitening(&pts[i])) {
-      *reason = "pixel information not positive definite at correspondence " +
-                std::to_string(k);
-      return false;
-    }
-  }
+  std::vector<ReprojPoint> pts;
+  std::vector<Eigen::Vector3d> X;
+  if (!PrepareReprojection(problem, pairs, &pts, &X, reason)) return false;
   auto total = [&](const Eigen::Matrix3d& Rx, const Eigen::Vector3d& Tx,
                    const std::vector<Eigen::Vector3d>& Xx, double dx) {
     return CostReprojOffset(cam, pts, Rx, Tx, Xx, dx) +
