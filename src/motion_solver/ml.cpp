@@ -600,14 +600,8 @@ Status MlSolver::DoSolve(const MotionProblem& problem, MotionEstimate* out) {
     out->failure_reason = "ml: " + why;
     return OkStatus();
   };
-  if (!motion3d::GatherPointPairs(problem, &pairs, &reason)) return fail(reason);
-  out->num_inliers = pairs.size();
-  if (pairs.size() < options_.min_points) {
-    return fail("only " + std::to_string(pairs.size()) + " inlier points, need " +
-                std::to_string(options_.min_points));
-  }
-  if (!motion3d::CheckNonDegenerate(pairs.P, "previous", &reason) ||
-      !motion3d::CheckNonDegenerate(pairs.Q, "current", &reason)) {
+  if (!motion3d::GatherRigidPairs(problem, options_.min_points, &pairs, &out->num_inliers,
+                                  &reason)) {
     return fail(reason);
   }
 

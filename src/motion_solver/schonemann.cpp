@@ -97,6 +97,19 @@ bool CheckNonDegenerate(const std::vector<Eigen::Vector3d>& points, const std::s
   return true;
 }
 
+bool GatherRigidPairs(const MotionProblem& problem, int min_points, PointPairs* pairs,
+                      int* num_inliers, std::string* reason) {
+  if (!GatherPointPairs(problem, pairs, reason)) return false;
+  *num_inliers = pairs->size();
+  if (pairs->size() < min_points) {
+    *reason = "only " + std::to_string(pairs->size()) + " inlier points, need " +
+              std::to_string(min_points);
+    return false;
+  }
+  return CheckNonDegenerate(pairs->P, "previous", reason) &&
+         CheckNonDegenerate(pairs->Q, "current", reason);
+}
+
 bool WeightedAbsoluteOrientation(const std::vector<Eigen::Vector3d>& P,
                                  const std::vector<Eigen::Vector3d>& Q,
                                  const std::vector<double>& w, Eigen::Matrix3d* R,
@@ -242,14 +255,8 @@ Status SchonemannSolver::DoSolve(const MotionProblem& problem, MotionEstimate* o
     out->failure_reason = "schonemann: " + why;
     return OkStatus();
   };
-  if (!motion3d::GatherPointPairs(problem, &pairs, &reason)) return fail(reason);
-  out->num_inliers = pairs.size();
-  if (pairs.size() < options_.min_points) {
-    return fail("only " + std::to_string(pairs.size()) + " inlier points, need " +
-                std::to_string(options_.min_points));
-  }
-  if (!motion3d::CheckNonDegenerate(pairs.P, "previous", &reason) ||
-      !motion3d::CheckNonDegenerate(pairs.Q, "current", &reason)) {
+  if (!motion3d::GatherRigidPairs(problem, options_.min_points, &pairs, &out->num_inliers,
+                                  &reason)) {
     return fail(reason);
   }
   std::vector<double> w(pairs.size(), 1.0);

@@ -88,6 +88,11 @@ double SpdDeterminant(const Eigen::Matrix3d& S);
 /// (nearly) coincident or collinear (relative tolerance 1e-6 of their extent).
 bool CheckNonDegenerate(const std::vector<Eigen::Vector3d>& points, const std::string& which,
                         std::string* reason);
+/// GatherPointPairs, then at least `min_points` pairs (num_inliers is set
+/// to the count) and non-degenerate previous and current point sets: the
+/// common input check of the 3-D solvers. False with a reason otherwise.
+bool GatherRigidPairs(const MotionProblem& problem, int min_points, PointPairs* pairs,
+                      int* num_inliers, std::string* reason);
 
 /// Weighted absolute orientation (Matthies B.1 as summarised on Doc 6.5 p.27):
 /// minimises sum w_i |Q_i - R P_i - T|^2.
