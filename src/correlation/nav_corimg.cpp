@@ -71,7 +71,7 @@ using CrossRowFn = void (*)(const std::int32_t* p, std::ptrdiff_t stride,
                             const std::int32_t* w, int t_rows, int pairs, int width_padded,
                             std::int32_t* out);
 
-[[maybe_unused]] void CrossRowScalar(const std::int32_t* p, std::ptrdiff_t stride, const std::int32_t* w,
+void CrossRowScalar(const std::int32_t* p, std::ptrdiff_t stride, const std::int32_t* w,
                     int t_rows, int pairs, int width_padded, std::int32_t* out) {
   for (int x = 0; x < width_padded; ++x) out[x] = 0;
   for (int r = 0; r < t_rows; ++r) {
@@ -205,21 +205,23 @@ struct Kernel {
   const char* name;
 };
 
-Kernel ChooseKernel() {
+// Every kernel this CPU can run, fastest first ("scalar" always last).
+std::vector<Kernel> SupportedKernels() {
+  std::vector<Kernel> k;
 #if VO_NAVCORIMG_X86
   __builtin_cpu_init();
   if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw")) {
-    return {&CrossRowAvx512, 16, "avx512bw"};
+    k.push_back({&CrossRowAvx512, 16, "avx512bw"});
   }
-  if (__builtin_cpu_supports("avx2")) return {&CrossRowAvx2, 8, "avx2"};
-  return {&CrossRowSse2, 4, "sse2"};
-#else
-  return {&CrossRowScalar, 1, "scalar"};
+  if (__builtin_cpu_supports("avx2")) k.push_back({&CrossRowAvx2, 8, "avx2"});
+  k.push_back({&CrossRowSse2, 4, "sse2"});  // x86-64 baseline
 #endif
+  k.push_back({&CrossRowScalar, 1, "scalar"});
+  return k;
 }
 
 const Kernel& GetKernel() {
-  static const Kernel kernel = ChooseKernel();
+  static const Kernel kernel = SupportedKernels().front();
   return kernel;
 }
 
@@ -243,8 +245,8 @@ Status CheckInputs(const cv::Mat& templ, const cv::Mat& search, int extra) {
   return OkStatus();
 }
 
-void ComputeSurface(const cv::Mat& templ, const cv::Mat& search, cv::Mat* surface) {
-  const Kernel& kernel = GetKernel();
+void ComputeSurface(const cv::Mat& templ, const cv::Mat& search, cv::Mat* surface,
+                    const Kernel& kernel = GetKernel()) {
   Workspace& ws = GetWorkspace();
   const int tr = templ.rows, tc = templ.cols;
   const int sr = search.rows, sc = search.cols;
@@ -333,6 +335,29 @@ void ComputeSurface(const cv::Mat& templ, const cv::Mat& search, cv::Mat* surfac
 
 const char* NavCorimgKernelName() { return GetKernel().name; }
 
+std::vector<std::string> NavCorimgSupportedKernels() {
+  std::vector<std::string> names;
+  for (const Kernel& k : SupportedKernels()) names.emplace_back(k.name);
+  return names;
+}
+
+Status NavCorimgSurfaceWithKernel(const std::string& kernel, const cv::Mat& templ,
+                                  const cv::Mat& search, cv::Mat* surface) {
+  if (surface == nullptr) return InvalidArgumentError("NavCorimgSurfaceWithKernel: surface is null");
+  VO_RETURN_IF_ERROR(CheckInputs(templ, search, 0));
+  for (const Kernel& k : SupportedKernels()) {
+    if (kernel == k.name) {
+      ComputeSurface(templ, search, surface, k);
+      return OkStatus();
+    }
+  }
+  std::string known;
+  for (const std::string& n : NavCorimgSupportedKernels()) known += (known.empty() ? "" : ", ") + n;
+  return InvalidArgumentError("NavCorimgSurfaceWithKernel: kernel '" + kernel +
+                              "' is unknown or not supported by this CPU (supported: " + known +
+                              ")");
+}
+
 Status NavCorimgSurface(const cv::Mat& templ, const cv::Mat& search, cv::Mat* surface) {
   if (surface == nullptr) return InvalidArgumentError("NavCorimgSurface: surface is null");
   VO_RETURN_IF_ERROR(CheckInputs(templ, search, 0));
@@ -356,8 +381,9 @@ Status NavCorimgSurface(const cv::Mat& templ, const cv::Mat& search, cv::Mat* su
 // correlation peak has the least-squares error Cov = 2σ² G^-1 (noise in both
 // images), hence
 //   Sigma = 2 (1 − s) / n · (−H)^-1,
-// scaled by options.covariance_scale and with 1 − s floored at min_residual.
-// A sharper (larger −H), higher (smaller 1 − s) peak is more certain.
+// times kParabolaCalibration = 2 (measured, below) and options.covariance_scale,
+// with 1 − s floored at min_residual. When the Lucas-Kanade refinement ran, its
+// own Gauss-Newton covariance (RefineLucasKanade) replaces this model. A sharper (larger −H), higher (smaller 1 − s) peak is more certain.
 //
 // Deviation from the slide (measured, see the test): the quadratic is fitted not
 // to s but to z = 1 − D (1 − s) / D(0), i.e. to the zero-mean SSD Σ(i1 − i2)² =
@@ -388,10 +414,27 @@ void CubicWeights(double t, double w[4], double dw[4]) {
 // in `search` (Doc 6.5 p.19 asks whether KL beats the parabola: it does, the
 // parabola is biased by the window's uneven gradient energy, ~0.1 px on 11x11
 // patches). Gauss-Newton on the zero-mean SSD with bicubic interpolation of the
-// search image. Returns false (keep the parabola) when the interpolation support
+// search image.
+//
+// Noise correction (measured in tests/correlation/nav_corimg_test.cpp). Plain
+// LK on noisy images "pixel-locks": interpolating the search image at a
+// fraction t averages its noise, so the expected SSD is
+//   E[Σe²] = signal SSD + (n − 1) σ² (1 + W(t)),  W(t) = Σw_x(t_x)² Σw_y(t_y)²
+// (w = the cubic weights; W = 1 at integer positions, 0.41 at half pixels),
+// and minimising Σe² pulls the estimate toward half pixels by ~σ² |∇W| / 2g²
+// px (0.3 px at 10 DN on 11x11 templates). We minimise Σe² − (n − 1) σ̂² W(t)
+// instead, whose expectation is the signal SSD alone; σ̂² is re-estimated from
+// the residual each iteration. The same noise inflates JᵀJ by
+// (n − 1) σ² diag(Σdw_x² Σw_y², Σw_x² Σdw_y²), which is removed for the
+// covariance. Returns false (keep the parabola) when the interpolation support
 // would leave the search image or the system is singular.
+struct LucasKanadeResult {
+  Eigen::Vector2d p = Eigen::Vector2d::Zero();  ///< refined top-left position
+  Eigen::Matrix2d covariance = Eigen::Matrix2d::Identity();  ///< of p, px²
+};
+
 bool RefineLucasKanade(const cv::Mat& templ, const cv::Mat& search, Eigen::Vector2d p,
-                       int iterations, Eigen::Vector2d* out) {
+                       int iterations, LucasKanadeResult* out) {
   const int tr = templ.rows, tc = templ.cols;
   const double n = static_cast<double>(tr) * tc;
   double tmean = 0;
@@ -399,6 +442,8 @@ bool RefineLucasKanade(const cv::Mat& templ, const cv::Mat& search, Eigen::Vecto
     for (int c = 0; c < tc; ++c) tmean += templ.at<std::uint8_t>(r, c);
   tmean /= n;
   std::vector<double> val(static_cast<std::size_t>(tr * tc)), gx(val.size()), gy(val.size());
+  Eigen::Matrix2d JtJ = Eigen::Matrix2d::Zero(), noise_jtj = Eigen::Matrix2d::Zero();
+  double sse = 0, sigma2 = 0;
   for (int it = 0; it < iterations; ++it) {
     const int x0 = static_cast<int>(std::floor(p.x())), y0 = static_cast<int>(std::floor(p.y()));
     if (x0 - 1 < 0 || y0 - 1 < 0 || x0 + tc + 2 > search.cols || y0 + tr + 2 > search.rows) {
@@ -407,6 +452,15 @@ bool RefineLucasKanade(const cv::Mat& templ, const cv::Mat& search, Eigen::Vecto
     double wx[4], dwx[4], wy[4], dwy[4];
     CubicWeights(p.x() - x0, wx, dwx);
     CubicWeights(p.y() - y0, wy, dwy);
+    double Wx = 0, Wy = 0, dWx = 0, dWy = 0, Dx = 0, Dy = 0;
+    for (int i = 0; i < 4; ++i) {
+      Wx += wx[i] * wx[i];
+      Wy += wy[i] * wy[i];
+      dWx += 2.0 * wx[i] * dwx[i];
+      dWy += 2.0 * wy[i] * dwy[i];
+      Dx += dwx[i] * dwx[i];
+      Dy += dwy[i] * dwy[i];
+    }
     double mv = 0, mgx = 0, mgy = 0;
     for (int r = 0; r < tr; ++r) {
       for (int c = 0; c < tc; ++c) {
@@ -434,8 +488,9 @@ bool RefineLucasKanade(const cv::Mat& templ, const cv::Mat& search, Eigen::Vecto
     mv /= n;
     mgx /= n;
     mgy /= n;
-    Eigen::Matrix2d JtJ = Eigen::Matrix2d::Zero();
+    JtJ.setZero();
     Eigen::Vector2d Jte = Eigen::Vector2d::Zero();
+    sse = 0;
     for (int r = 0; r < tr; ++r) {
       for (int c = 0; c < tc; ++c) {
         const std::size_t k = static_cast<std::size_t>(r * tc + c);
@@ -446,19 +501,45 @@ bool RefineLucasKanade(const cv::Mat& templ, const cv::Mat& search, Eigen::Vecto
         JtJ(1, 1) += jy * jy;
         Jte(0) += jx * e;
         Jte(1) += jy * e;
+        sse += e * e;
       }
     }
     JtJ(1, 0) = JtJ(0, 1);
+    const double W = Wx * Wy;
+    sigma2 = sse / ((n - 1.0) * (1.0 + W));  // per-image noise variance, DN²
+    noise_jtj = (n - 1.0) * sigma2 * Eigen::Vector2d(Dx * Wy, Wx * Dy).asDiagonal();
     const double det = JtJ.determinant();
     if (!(det > 1e-12 * (JtJ.trace() * JtJ.trace() + 1e-30))) return false;
-    const Eigen::Vector2d step = JtJ.inverse() * Jte;
+    const Eigen::Vector2d grad_w(dWx * Wy, Wx * dWy);
+    const Eigen::Vector2d step = JtJ.inverse() * (Jte + 0.5 * (n - 1.0) * sigma2 * grad_w);
     if (!step.allFinite()) return false;
     p += step;
     if (step.norm() < 1e-4) break;
   }
-  *out = p;
-  return true;
+  // Covariance of the estimate: residual variance per pixel times the inverse
+  // of the noise-free gradient energy (the noisy JᵀJ minus its expected noise
+  // part, never below a quarter of JᵀJ, so a noise-dominated window is 4x
+  // less certain rather than infinitely certain or singular).
+  Eigen::Matrix2d G = JtJ - noise_jtj;
+  if (!(G(0, 0) >= 0.25 * JtJ(0, 0) && G(1, 1) >= 0.25 * JtJ(1, 1) &&
+        G.determinant() >= 0.0625 * JtJ.determinant())) {
+    G = 0.25 * JtJ;
+  }
+  const double residual_var = std::max(sse / (n - 3.0), 1e-6);
+  // Var(Jᵀe) = σ_e² G from the signal gradients plus, to second order, the
+  // noise gradients times the noise, ≈ 2 σ² · noise_jtj (matters when the
+  // noise is comparable to the texture's gradients: 10 DN on 11x11 patches).
+  const Eigen::Matrix2d Ginv = G.inverse();
+  out->p = p;
+  out->covariance = Ginv * (residual_var * G + 2.0 * sigma2 * noise_jtj) * Ginv;
+  return out->covariance.allFinite();
 }
+
+// The parabola's covariance model (first-order, factor 1) is too small by 2x
+// in the measured calibration: the 3x3 fit at 1 px spacing underestimates the
+// error of its own vertex (tests/correlation/nav_corimg_test.cpp, refine 0:
+// mean NEES/2 0.76 / 0.89 at 5 / 10 DN with this factor).
+constexpr double kParabolaCalibration = 2.0;
 
 void PeakImpl(const cv::Mat& surface, int template_rows, int template_cols,
               const NavCorimgOptions& options, const cv::Mat* templ, const cv::Mat* search,
@@ -560,24 +641,34 @@ void PeakImpl(const cv::Mat& surface, int template_rows, int template_cols,
     return;
   }
   Eigen::Vector2d dd = d;
-  if (search != nullptr && templ != nullptr && options.refine_iterations > 0) {
-    Eigen::Vector2d refined;
-    if (RefineLucasKanade(*templ, *search, Eigen::Vector2d(bx, by) + d, options.refine_iterations,
-                          &refined)) {
-      const Eigen::Vector2d moved = refined - Eigen::Vector2d(bx, by);
-      if (std::abs(moved.x()) <= 1.0 && std::abs(moved.y()) <= 1.0) dd = moved;
+  bool refined = false;
+  LucasKanadeResult lk;
+  if (search != nullptr && templ != nullptr && options.refine_iterations > 0 &&
+      RefineLucasKanade(*templ, *search, Eigen::Vector2d(bx, by) + d, options.refine_iterations,
+                        &lk)) {
+    const Eigen::Vector2d moved = lk.p - Eigen::Vector2d(bx, by);
+    if (std::abs(moved.x()) <= 1.0 && std::abs(moved.y()) <= 1.0) {
+      dd = moved;
+      refined = true;
     }
   }
   result->offset += dd;
   // The fitted quadratic evaluated at the final offset.
   result->score = a + b * dd.x() + c * dd.y() + A * dd.x() * dd.x() + B * dd.y() * dd.y() +
                   C * dd.x() * dd.y();
-  const double n = static_cast<double>(template_rows) * template_cols;
-  const double residual = std::max(1.0 - result->score, options.min_residual);
-  const double k = options.covariance_scale * 2.0 * residual / n;
-  const Eigen::Matrix2d neg_h_inv = (-H).inverse();
-  result->covariance = k * neg_h_inv;
-  result->information = (-H) / k;
+  if (refined) {
+    result->covariance = options.covariance_scale * lk.covariance;
+  } else {
+    const double n = static_cast<double>(template_rows) * template_cols;
+    const double residual = std::max(1.0 - result->score, options.min_residual);
+    result->covariance = options.covariance_scale * kParabolaCalibration * 2.0 * residual / n *
+                         (-H).inverse();
+  }
+  result->information = result->covariance.inverse();
+  if (!result->covariance.allFinite() || !result->information.allFinite()) {
+    result->reason = "covariance is not finite";
+    return;
+  }
   result->ok = true;
 }
 }  // namespace

@@ -116,6 +116,47 @@ TEST(NavCorimg, FastSurfaceEqualsSlowReference) {
   }
 }
 
+// Every kernel the CPU supports, forced one by one (the run-time choice only
+// ever runs the widest), gives the run-time kernel's surface bit for bit,
+// including widths that leave a partial vector and 0/255 extremes.
+TEST(NavCorimg, EveryKernelGivesTheSameSurface) {
+  const std::vector<std::string> kernels = NavCorimgSupportedKernels();
+  ASSERT_FALSE(kernels.empty());
+  EXPECT_EQ(kernels.front(), NavCorimgKernelName());
+  EXPECT_EQ(kernels.back(), "scalar");
+#if defined(__x86_64__)
+  EXPECT_NE(std::find(kernels.begin(), kernels.end(), "sse2"), kernels.end());
+#endif
+  std::string list;
+  for (const std::string& k : kernels) list += " " + k;
+  std::printf("nav_corimg kernels supported here:%s\n", list.c_str());
+  const int shapes[][4] = {{3, 3, 5, 5},   {11, 11, 74, 74}, {5, 9, 30, 41},   {9, 5, 19, 77},
+                           {21, 21, 148, 40}, {11, 11, 26, 131}, {1, 1, 4, 9}, {13, 7, 40, 60}};
+  std::uint64_t seed = 77;
+  for (const auto& sh : shapes) {
+    for (int extreme = 0; extreme < 2; ++extreme) {
+      cv::Mat big = RandomImage(sh[2] + 4, sh[3] + 7, seed++);
+      if (extreme) big = (big > 127);  // only 0 and 255
+      const cv::Mat search = big(cv::Rect(3, 1, sh[3], sh[2]));
+      const cv::Mat templ = search(cv::Rect(sh[3] - sh[1], sh[2] - sh[0], sh[1], sh[0])).clone();
+      cv::Mat expected;
+      ASSERT_TRUE(NavCorimgSurface(templ, search, &expected).ok());
+      for (const std::string& k : kernels) {
+        cv::Mat got;
+        ASSERT_TRUE(NavCorimgSurfaceWithKernel(k, templ, search, &got).ok()) << k;
+        ASSERT_EQ(got.size(), expected.size());
+        EXPECT_EQ(cv::norm(got, expected, cv::NORM_INF), 0.0)
+            << k << ": " << sh[0] << "x" << sh[1] << " in " << sh[2] << "x" << sh[3];
+      }
+    }
+  }
+  cv::Mat surface;
+  const cv::Mat img = RandomImage(20, 20, 3);
+  const Status bad = NavCorimgSurfaceWithKernel("avx9000", img(cv::Rect(0, 0, 5, 5)), img, &surface);
+  EXPECT_FALSE(bad.ok());
+  EXPECT_NE(bad.message().find("supported: "), std::string::npos) << bad.message();
+}
+
 TEST(NavCorimg, SaturatedExtremesAreExact) {
   // Worst case for the integer sums: 0/255 checkerboards, 21x21 template.
   cv::Mat search(60, 70, CV_8UC1);
@@ -205,47 +246,64 @@ TEST(NavCorimg, BadInputIsAStatus) {
 }
 
 // Calibration of the covariance model: with noise on both images the
-// normalised error e^T Sigma^-1 e / 2 should average ~1.
+// normalised error e^T Sigma^-1 e / 2 should average ~1 (median 0.693 for a
+// chi-square with 2 DoF, halved). Measured (mean / median NEES/2, rms error):
+//   refine 10 (Lucas-Kanade, default): 2 DN 1.13 / 0.71, 0.040 px;
+//     5 DN 1.13 / 0.67, 0.142 px; 10 DN 1.42 / 0.72, 0.314 px.
+//   refine 0 (parabola): 2 DN 2.29 / 1.04, 0.073 px (its ~0.07 px bias, not
+//     noise, dominates); 5 DN 0.76 / 0.51, 0.113 px; 10 DN 0.89 / 0.52, 0.260 px.
+// The LK estimate is 1.8x more precise at 2 DN (camera-like noise) and 1.2-1.25x
+// less precise at 5-10 DN, where its noisy image gradients cost more than the
+// parabola's bias.
 TEST(NavCorimg, CovarianceIsCalibratedOnNoisyPatches) {
   std::mt19937_64 gen(99);
   std::uniform_real_distribution<double> frac(-0.5, 0.5);
   for (int refine : {0, 10}) {
-  for (double sigma : {2.0, 5.0, 10.0}) {
-    NavCorimgOptions opt;
-    opt.refine_iterations = refine;
-    std::vector<double> neesv;
-    double nees = 0, err2 = 0, pred = 0;
-    int count = 0, rejected = 0;
-    for (int trial = 0; trial < 300; ++trial) {
-      const Texture tex(1000 + trial);
-      const double dx = frac(gen), dy = frac(gen);
-      const cv::Mat search = tex.Render(31, 31, 0, 0, sigma, &gen);
-      const cv::Mat templ = tex.Render(31, 31, dx, dy, sigma, &gen)(cv::Rect(10, 10, 11, 11));
-      CorrelationResult res;
-      ASSERT_TRUE(NavCorimg(templ, search, &res, nullptr, opt).ok());
-      if (!res.ok) {
-        ++rejected;
-        continue;
+    for (double sigma : {2.0, 5.0, 10.0}) {
+      NavCorimgOptions opt;
+      opt.refine_iterations = refine;
+      std::vector<double> neesv;
+      double err2 = 0, pred = 0;
+      int rejected = 0;
+      for (int trial = 0; trial < 300; ++trial) {
+        const Texture tex(1000 + trial);
+        const double dx = frac(gen), dy = frac(gen);
+        const cv::Mat search = tex.Render(31, 31, 0, 0, sigma, &gen);
+        const cv::Mat templ = tex.Render(31, 31, dx, dy, sigma, &gen)(cv::Rect(10, 10, 11, 11));
+        CorrelationResult res;
+        ASSERT_TRUE(NavCorimg(templ, search, &res, nullptr, opt).ok());
+        if (!res.ok) {
+          ++rejected;
+          continue;
+        }
+        const Eigen::Vector2d e = res.offset - Eigen::Vector2d(15 + dx, 15 + dy);
+        neesv.push_back(e.dot(res.information * e) / 2.0);
+        err2 += e.squaredNorm() / 2.0;
+        pred += res.covariance.trace() / 2.0;
       }
-      const Eigen::Vector2d e = res.offset - Eigen::Vector2d(15 + dx, 15 + dy);
-      nees += e.dot(res.information * e) / 2.0;
-      neesv.push_back(e.dot(res.information * e) / 2.0);
-      err2 += e.squaredNorm() / 2.0;
-      pred += res.covariance.trace() / 2.0;
-      ++count;
+      const int count = static_cast<int>(neesv.size());
+      ASSERT_GT(count, 250);
+      double nees = 0;
+      for (double v : neesv) nees += v;
+      nees /= count;
+      std::sort(neesv.begin(), neesv.end());
+      const double median = neesv[neesv.size() / 2];
+      std::printf(
+          "covariance calibration refine %d, sigma=%.0f DN: mean NEES/2 = %.3f, median %.3f "
+          "(chi2_2 median/2 = 0.693), rms err %.4f px, predicted rms %.4f px, %d accepted, "
+          "%d rejected\n",
+          refine, sigma, nees, median, std::sqrt(err2 / count), std::sqrt(pred / count), count,
+          rejected);
+      if (refine > 0) {  // the default model is calibrated at every noise level
+        EXPECT_GT(nees, 0.8);
+        EXPECT_LT(nees, 1.6);
+        EXPECT_GT(median, 0.55);
+        EXPECT_LT(median, 0.9);
+      } else if (sigma >= 5.0) {  // the parabola is, once its bias is below the noise
+        EXPECT_GT(nees, 0.5);
+        EXPECT_LT(nees, 1.5);
+      }
     }
-    nees /= count;
-    std::sort(neesv.begin(), neesv.end());
-    std::printf("refine %d median NEES/2 %.3f (chi2_2 median/2 = 0.693)\n", refine, neesv[neesv.size()/2]);
-    std::printf(
-        "covariance calibration sigma=%.0f DN: mean NEES/2 = %.3f, rms err %.4f px, "
-        "predicted rms %.4f px, %d accepted, %d rejected\n",
-        sigma, nees, std::sqrt(err2 / count), std::sqrt(pred / count), count, rejected);
-    if (refine == NavCorimgOptions().refine_iterations) {  // the default is calibrated
-      EXPECT_GT(nees, 0.5);
-      EXPECT_LT(nees, 2.0);
-    }
-  }
   }
 }
 

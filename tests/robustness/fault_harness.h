@@ -110,6 +110,12 @@ inline void Log(const std::string& label, const RunResult& run) {
     if (!r.success) {
       std::printf("[%s]   frame %lld: %s (fallback %s)\n", label.c_str(),
                   static_cast<long long>(r.frame_index), r.failure_reason.c_str(), r.fallback.c_str());
+      std::string counts;
+      for (const StageSummary& st : r.stages) {
+        counts += " " + st.name + " " + std::to_string(st.input_count) + "->" +
+                  std::to_string(st.output_count);
+      }
+      std::printf("[%s]     stages:%s\n", label.c_str(), counts.c_str());
     }
   }
 }

@@ -85,6 +85,9 @@ TEST(PyramidCorrelation, SyntheticPlaneDepthAndCovarianceCalibration) {
   PyramidCorrelationOptions o;
   o.min_range = 2.0;
   o.max_range = 100.0;
+  // The floor is an allowance for model errors real images have (rectification,
+  // blur); this scene has none, so the noise model alone is calibrated.
+  o.pixel_sigma_floor = 0.0;
   auto matcher = MakeMatcher(o);
   EXPECT_EQ(matcher->name(), "pyramid_correlation");
   EXPECT_EQ(matcher->RequiredPyramidLevels(), 3);
@@ -125,8 +128,10 @@ TEST(PyramidCorrelation, SyntheticPlaneDepthAndCovarianceCalibration) {
               "rms Z err %.4f m, predicted rms Z %.4f m\n",
               n, offered, znees / n, nees / n, std::sqrt(zerr2 / n), std::sqrt(zpred / n));
   EXPECT_GT(n, offered * 0.7);
-  EXPECT_GT(znees / n, 0.25);  // measured 0.40: conservative at 2 DN noise (see report)
-  EXPECT_LT(znees / n, 2.5);
+  // Measured 1.045 (3-D 1.039) with nav_corimg's Lucas-Kanade covariance; the
+  // parabola model of session 1 with the default floor gave 0.40.
+  EXPECT_GT(znees / n, 0.75);
+  EXPECT_LT(znees / n, 1.35);
 }
 
 TEST(PyramidCorrelation, MiddleburyAloeShareWithinOnePixel) {

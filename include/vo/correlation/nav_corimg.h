@@ -23,6 +23,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
@@ -32,11 +33,11 @@
 namespace vo {
 
 struct NavCorimgOptions {
-  /// Multiplier k0 of the covariance model below (dimensionless, > 0). 1 is
-  /// the first-order derivation; the default 2 is calibrated on noisy synthetic
-  /// patches with the default refinement (tests/correlation/nav_corimg_test.cpp:
-  /// mean normalised error ~0.8-1.6 for noise sigma 2-10 DN on 11x11 templates).
-  double covariance_scale = 2.0;
+  /// Multiplier k0 of the covariance (dimensionless, > 0); 1 = the models as
+  /// derived and calibrated in nav_corimg.cpp (tests/correlation/
+  /// nav_corimg_test.cpp measures mean NEES/2 per noise level). Raise it to
+  /// cover model errors the white-noise model does not see.
+  double covariance_scale = 1.0;
   /// Floor of (1 − peak score) in the covariance model (dimensionless, > 0) so a
   /// perfect noise-free match does not claim zero uncertainty.
   double min_residual = 1e-4;
@@ -66,12 +67,15 @@ struct CorrelationResult {
   Eigen::Vector2i best_integer = Eigen::Vector2i::Zero();  ///< position (x, y) of the best score
   double score = 0.0;               ///< quadratic interpolated at the subpixel peak
   double best_integer_score = 0.0;  ///< score at best_integer
-  /// Sigma of `offset` in px² (a COVARIANCE, not the inverse). Model (derived in
-  /// nav_corimg.cpp): Sigma = k0 · 2 max(1 − s, min_residual) / n · (−H)^-1 with H
-  /// = [2A C; C 2B] the Hessian of the fitted quadratic A x² + B y² + C xy + …
-  /// (Doc 6.5 p.15 calls [2A C; C 2B] "Sigma_L"; it is the curvature, and
-  /// Sigma_L^-1 in the slide's sense is our `information`). It is the covariance
-  /// of the RELATIVE offset (noise in both images).
+  /// Sigma of `offset` in px² (a COVARIANCE, not the inverse), of the RELATIVE
+  /// offset (noise in both images). With the Lucas-Kanade refinement (default):
+  /// its Gauss-Newton covariance, residual variance x (noise-free gradient
+  /// energy)^-1. Without it (refine_iterations = 0, the slide's parabola):
+  /// Sigma = 2 k0 · 2 max(1 − s, min_residual) / n · (−H)^-1 with H = [2A C; C 2B]
+  /// the Hessian of the fitted quadratic A x² + B y² + C xy + … (Doc 6.5 p.15
+  /// calls [2A C; C 2B] "Sigma_L"; it is the curvature, and Sigma_L^-1 in the
+  /// slide's sense is our `information`); the extra 2 is measured. Derivations in
+  /// nav_corimg.cpp.
   Eigen::Matrix2d covariance = Eigen::Matrix2d::Identity();
   Eigen::Matrix2d information = Eigen::Matrix2d::Identity();  ///< covariance^-1, px^-2
 };
@@ -96,7 +100,17 @@ Status NavCorimgSurface(const cv::Mat& templ, const cv::Mat& search, cv::Mat* su
 void NavCorimgPeak(const cv::Mat& surface, int template_rows, int template_cols,
                    const NavCorimgOptions& options, CorrelationResult* result);
 
-/// Name of the Σu1u2 kernel chosen at run time ("avx512bw", "avx2", "sse2").
+/// Name of the Σu1u2 kernel chosen at run time ("avx512bw", "avx2", "sse2";
+/// "scalar" off x86).
 const char* NavCorimgKernelName();
+
+/// Every kernel this CPU can run, the run-time choice first, "scalar" last.
+std::vector<std::string> NavCorimgSupportedKernels();
+
+/// NavCorimgSurface() with the named kernel instead of the run-time choice
+/// (tests and benchmarks; the result is the same for every kernel). An unknown
+/// or unsupported name is an InvalidArgument Status listing the supported ones.
+Status NavCorimgSurfaceWithKernel(const std::string& kernel, const cv::Mat& templ,
+                                  const cv::Mat& search, cv::Mat* surface);
 
 }  // namespace vo

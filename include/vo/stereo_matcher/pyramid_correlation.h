@@ -47,7 +47,7 @@ struct PyramidCorrelationOptions {
   int min_window = 4;              ///< positions, >= 1: smallest search box side (p.13)
   double ray_gap_threshold = 1.0;  ///< px, Manhattan gap of closest points, > 0 (p.17)
   double pixel_sigma_floor = 0.02; ///< px, added in quadrature to each 2-D sigma, >= 0
-  double covariance_scale = 2.0;   ///< nav_corimg covariance_scale, > 0
+  double covariance_scale = 1.0;   ///< nav_corimg covariance_scale, > 0
   int refine_iterations = 10;      ///< nav_corimg Lucas-Kanade iterations at level 0, [0, 50]
 
   template <class V>
