@@ -11,6 +11,8 @@
 // template cut from the middle of the search image.
 #include <benchmark/benchmark.h>
 
+#include <string>
+
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -70,6 +72,20 @@ void BM_NavCorimgWithPeak(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(s) * s);
 }
 
+// Each kernel the CPU supports, forced (the run-time choice is the widest).
+void BM_NavCorimgKernel(benchmark::State& state, const std::string& kernel) {
+  cv::setNumThreads(1);
+  const int t = static_cast<int>(state.range(0)), s = static_cast<int>(state.range(1));
+  const Inputs in = MakeInputs(t, s);
+  cv::Mat surface;
+  for (auto _ : state) {
+    vo::Status st = vo::NavCorimgSurfaceWithKernel(kernel, in.templ, in.search, &surface);
+    benchmark::DoNotOptimize(surface.data);
+    if (!st.ok()) state.SkipWithError(st.ToString().c_str());
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(s) * s);
+}
+
 void MatchTemplateBench(benchmark::State& state, int method) {
   cv::setNumThreads(1);
   const int t = static_cast<int>(state.range(0)), s = static_cast<int>(state.range(1));
@@ -103,4 +119,15 @@ BENCHMARK(BM_NavCorimgWithPeak)->Args({11, 64})->ArgNames({"t", "s"});
 
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  for (const std::string& k : vo::NavCorimgSupportedKernels()) {
+    benchmark::RegisterBenchmark(("BM_NavCorimgKernel/" + k).c_str(), BM_NavCorimgKernel, k)
+        ->Args({11, 64})
+        ->ArgNames({"t", "s"});
+  }
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
