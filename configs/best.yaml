@@ -52,6 +52,8 @@ motion_solvers:
   # JPL Doc 6.5 p.27 weighted SVD seed, then ML as a two-frame bundle adjustment
   # in pixels (the "reprojection refinement"; unbiased where the 3-D residual is
   # not: synthetic drive 0.07 % vs 0.19 % t_err), with the online disparity-offset
-  # self-calibration (ml.h; prior 0 +- 0.5 px, running sigma floor 0.02 px).
+  # self-calibration (ml.h; prior 0 +- 0.5 px, running sigma floor 0.02 px),
+  # and Sigma_M scaled by the a posteriori variance factor when the residuals
+  # exceed the input covariances (ml.h covariance_scaling; same trajectory).
   - { name: schonemann, options: { weighting: covariance } }
-  - { name: ml, options: { residual: reprojection, estimate_disparity_offset: true } }
+  - { name: ml, options: { residual: reprojection, estimate_disparity_offset: true, covariance_scaling: residual } }

@@ -3,10 +3,11 @@
 // vo_run: run a pipeline preset on a stereo sequence and write the trajectory.
 //
 //   vo_run --config FILE (--kitti DIR | --euroc DIR | --simulate NAME) --out DIR
-//          [--first N] [--last M] [--step S] [--frames N] [--seed S] [--quiet]
+//          [--first N] [--last M] [--step S] [--frames N] [--seed S] [--noise SIGMA] [--quiet]
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -15,6 +16,8 @@
 #include <memory>
 #include <string>
 #include <vector>
+
+#include <Eigen/Cholesky>
 
 #include "vo/eval/metrics.h"
 #include "vo/io/euroc.h"
@@ -27,7 +30,7 @@ namespace {
 
 const char* kUsage =
     "usage: vo_run --config FILE (--kitti DIR | --euroc DIR | --simulate NAME) --out DIR\n"
-    "              [--first N] [--last M] [--step S] [--frames N] [--seed S] [--quiet]\n"
+    "              [--first N] [--last M] [--step S] [--frames N] [--seed S] [--noise SIGMA] [--quiet]\n"
     "              [--lengths L1,L2,...] [--imu-prior [--gyro-bias-from-first S]]\n"
     "\n"
     "Runs the visual odometry pipeline described by FILE (see configs/) on a sequence.\n"
@@ -43,6 +46,7 @@ const char* kUsage =
     "  --step S          use every S-th frame\n"
     "  --frames N        number of synthetic frames (simulate; default per scenario)\n"
     "  --seed S          synthetic world seed (default 1)\n"
+    "  --noise SIGMA     synthetic Gaussian pixel noise, grey levels (default 0)\n"
     "  --lengths L1,L2   evaluation segment lengths in metres (default: KITTI 100..800 m,\n"
     "                    or the lengths that fit a short sequence)\n"
     "  --imu-prior       EuRoC: give the pipeline the gyro-integrated rotation prior\n"
@@ -97,6 +101,7 @@ struct Args {
   bool quiet = false;
   bool imu_prior = false;
   double gyro_bias_seconds = 0.0;
+  double noise = 0.0;  ///< synthetic pixel noise sigma, grey levels
   std::vector<double> lengths;
 };
 
@@ -176,9 +181,11 @@ vo::Status OpenSource(const Args& a, Source* src) {
     src->timestamps.push_back(shared->frame_interval_s * (i - idx.front()));
   }
   const std::uint64_t seed = static_cast<std::uint64_t>(a.seed);
-  src->read = [shared, idx, seed](int i) -> vo::StatusOr<vo::StereoFrame> {
+  const double noise = a.noise;
+  src->read = [shared, idx, seed, noise](int i) -> vo::StatusOr<vo::StereoFrame> {
     vo::StereoFrame f;
     vo::sim::RenderOptions ro;
+    ro.noise_sigma = noise;
     const int k = idx[static_cast<std::size_t>(i)];
     VO_RETURN_IF_ERROR(vo::sim::RenderStereo(*shared->world, shared->camera,
                                              shared->T_world_cam[static_cast<std::size_t>(k)], ro,
@@ -188,6 +195,53 @@ vo::Status OpenSource(const Args& a, Source* src) {
     return f;
   };
   return vo::OkStatus();
+}
+
+// Consistency of the reported motion covariances (issue 5: "an honest
+// uncertainty"): the NEES of each successful frame's T_prev_curr against the
+// ground-truth motion, mean and median (6 and 5.35 for a calibrated Sigma),
+// added to the JSON object and the summary text. Frames whose covariance is
+// not positive definite are counted apart.
+void AppendMotionNees(const std::vector<Eigen::Isometry3d>& gt, const std::vector<int>& frames,
+                      const std::vector<Eigen::Isometry3d>& motion,
+                      const std::vector<vo::Matrix6d>& sigma, std::string* json,
+                      std::string* summary) {
+  std::vector<Eigen::Isometry3d> est, truth;
+  std::vector<vo::Matrix6d> cov;
+  int skipped = 0;
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    const std::size_t i = static_cast<std::size_t>(frames[k]);
+    if (i >= gt.size()) continue;
+    const vo::Matrix6d S = 0.5 * (sigma[k] + sigma[k].transpose());
+    if (Eigen::LLT<vo::Matrix6d>(S).info() != Eigen::Success) {
+      ++skipped;
+      continue;
+    }
+    est.push_back(motion[k]);
+    truth.push_back(gt[i - 1].inverse() * gt[i]);
+    cov.push_back(S);
+  }
+  if (est.empty()) return;
+  auto nees = vo::eval::AverageNees(est, truth, cov);
+  if (!nees.ok()) return;
+  std::vector<double> v = nees->per_frame;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  const double median = v[v.size() / 2];
+  char buf[256];
+  std::snprintf(buf, sizeof buf,
+                ", \"motion_nees_frames\": %d, \"motion_nees_mean\": %.6g, "
+                "\"motion_nees_median\": %.6g, \"motion_nees_lower95\": %.6g, "
+                "\"motion_nees_upper95\": %.6g, \"motion_nees_skipped\": %d}",
+                nees->frames, nees->mean_nees, median, nees->lower95, nees->upper95, skipped);
+  if (!json->empty() && json->back() == '}') {
+    json->pop_back();
+    *json += buf;
+  }
+  std::snprintf(buf, sizeof buf,
+                "\nmotion NEES       mean %.3f, median %.3f over %d frames (calibrated: mean in "
+                "[%.3f, %.3f], median 5.35)",
+                nees->mean_nees, median, nees->frames, nees->lower95, nees->upper95);
+  *summary += buf;
 }
 
 }  // namespace
@@ -212,7 +266,7 @@ int main(int argc, char** argv) {
     } else if (k == "--config" || k == "--kitti" || k == "--euroc" || k == "--simulate" ||
                k == "--out" || k == "--first" || k == "--last" || k == "--step" ||
                k == "--frames" || k == "--seed" || k == "--lengths" ||
-               k == "--gyro-bias-from-first") {
+               k == "--gyro-bias-from-first" || k == "--noise") {
       if (!value(&v)) return Fail(k + " needs a value (see --help)");
       bool ok = true;
       if (k == "--config") a.config = v;
@@ -229,6 +283,11 @@ int main(int argc, char** argv) {
         char* end = nullptr;
         a.gyro_bias_seconds = std::strtod(v.c_str(), &end);
         ok = !v.empty() && *end == '\0' && a.gyro_bias_seconds > 0 && a.gyro_bias_seconds < 3600;
+      }
+      if (k == "--noise") {
+        char* end = nullptr;
+        a.noise = std::strtod(v.c_str(), &end);
+        ok = !v.empty() && *end == '\0' && a.noise >= 0 && a.noise <= 100;
       }
       if (k == "--lengths") {
         a.lengths.clear();
@@ -288,6 +347,11 @@ int main(int argc, char** argv) {
 
   const bool progress = !a.quiet && isatty(fileno(stderr));
   std::vector<Eigen::Isometry3d> estimate;
+  // Per frame: the motion and its covariance when the frame succeeded with a
+  // valid covariance (for the NEES against ground truth).
+  std::vector<int> cov_frames;
+  std::vector<Eigen::Isometry3d> cov_motion;
+  std::vector<vo::Matrix6d> cov_sigma;
   int failed = 0;
   double total_ms = 0.0;
   long inliers = 0;
@@ -314,6 +378,11 @@ int main(int argc, char** argv) {
       break;
     }
     if (!r->success) ++failed;
+    if (i > 0 && r->success && r->covariance_valid) {
+      cov_frames.push_back(i);
+      cov_motion.push_back(r->T_prev_curr);
+      cov_sigma.push_back(r->covariance);
+    }
     if (i > 0) {
       total_ms += r->total_ms;
       inliers += r->num_inliers;
@@ -339,9 +408,12 @@ int main(int argc, char** argv) {
     eo.segment_lengths_m = a.lengths;
     auto e = vo::eval::Evaluate(gt, estimate, eo);
     if (e.ok()) {
+      std::string json_text = vo::eval::EvaluationToJson(*e);
+      std::string summary = vo::eval::EvaluationSummary(*e);
+      AppendMotionNees(gt, cov_frames, cov_motion, cov_sigma, &json_text, &summary);
       std::ofstream json(a.out + "/eval.json");
-      json << vo::eval::EvaluationToJson(*e) << "\n";
-      std::printf("%s\n", vo::eval::EvaluationSummary(*e).c_str());
+      json << json_text << "\n";
+      std::printf("%s\n", summary.c_str());
       vo::Status p1 = vo::eval::PlotTopView(a.out + "/trajectory.png", gt, estimate);
       vo::Status p2 = vo::eval::PlotErrorOverDistance(a.out + "/errors.png", *e, gt);
       if (!p1.ok()) std::fprintf(stderr, "vo_run: warning: %s\n", p1.message().c_str());

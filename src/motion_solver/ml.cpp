@@ -301,11 +301,9 @@ void ReprojNormal(const StereoCamera& cam, const std::vector<ReprojPoint>& pts,
     const Matrix46d Jc_m = Jy * dY_dm;
     const Matrix43d Jc_x = Jy * R;
     const Eigen::Matrix<double, 6, 4> JmW = Jc_m.transpose() * pts[i].W_curr;
-    const Matrix6d Hmm = JmW * Jc_m;
     const Eigen::Matrix<double, 6, 3> hmx = JmW * Jc_x;
     const Eigen::Matrix3d hxx = Jp_x.transpose() * pts[i].W_prev * Jp_x +
                                 Jc_x.transpose() * pts[i].W_curr * Jc_x;
-    const Vector6d gm = JmW * rc;
     const Eigen::Vector3d g_x =
         Jp_x.transpose() * pts[i].W_prev * rp + Jc_x.transpose() * pts[i].W_curr * rc;
     const Eigen::Matrix3d hxx_inv = hxx.inverse();
@@ -326,8 +324,6 @@ void ReprojNormal(const StereoCamera& cam, const std::vector<ReprojPoint>& pts,
         qr.householderQ() * Eigen::Matrix<double, 8, 3>::Identity();
     const Eigen::Matrix<double, 8, 6> Bp = B - Q * (Q.transpose() * B);
     const Eigen::Matrix<double, 8, 1> rpj = r - Q * (Q.transpose() * r);
-    (void)Hmm;
-    (void)gm;
     *S += Bp.transpose() * Bp;
     *b += Bp.transpose() * rpj;
     (*Hmx)[i] = hmx;
@@ -457,11 +453,9 @@ void ReprojNormalOffset(const StereoCamera& cam, const std::vector<ReprojPoint>&
     const Matrix43d Jc_x = Jy * R;
     const Eigen::Matrix<double, 7, 4> JcW = Jc_m.transpose() * pts[i].W_curr;
     const Eigen::Matrix<double, 7, 4> JpW = Jp_m.transpose() * pts[i].W_prev;
-    const Matrix7d Hmm = JcW * Jc_m + JpW * Jp_m;
     const Eigen::Matrix<double, 7, 3> hmx = JcW * Jc_x + JpW * Jp_x;
     const Eigen::Matrix3d hxx = Jp_x.transpose() * pts[i].W_prev * Jp_x +
                                 Jc_x.transpose() * pts[i].W_curr * Jc_x;
-    const Vector7d gm = JcW * rc + JpW * rp;
     const Eigen::Vector3d g_x =
         Jp_x.transpose() * pts[i].W_prev * rp + Jc_x.transpose() * pts[i].W_curr * rc;
     const Eigen::Matrix3d hxx_inv = hxx.inverse();
@@ -487,8 +481,6 @@ void ReprojNormalOffset(const StereoCamera& cam, const std::vector<ReprojPoint>&
         qr.householderQ() * Eigen::Matrix<double, 8, 3>::Identity();
     const Eigen::Matrix<double, 8, 7> Bp = B - Q * (Q.transpose() * B);
     const Eigen::Matrix<double, 8, 1> rpj = r - Q * (Q.transpose() * r);
-    (void)Hmm;
-    (void)gm;
     *S += Bp.transpose() * Bp;
     *b += Bp.transpose() * rpj;
     (*Hmx)[i] = hmx;
@@ -661,6 +653,19 @@ Status MlSolver::DoSolve(const MotionProblem& problem, MotionEstimate* out) {
   Matrix6d cov;
   if (!motion3d::MatthiesCovarianceToRight(H, T, &cov)) {
     return fail("singular information matrix at the solution (degenerate points)");
+  }
+  if (options_.covariance_scaling == "residual") {
+    // A posteriori variance factor (not in the seeds): cost / redundancy, the
+    // redundancy being 3 per point - 6 ("3d") or 8 - 3 per point - 6 (7 with
+    // the disparity offset) ("reprojection", points eliminated). Never below
+    // 1: the input covariances are a floor.
+    const int n = out->num_inliers;
+    const int redundancy = options_.residual == "3d"
+                               ? 3 * n - 6
+                               : 5 * n - (options_.estimate_disparity_offset ? 7 : 6);
+    if (redundancy > 0 && std::isfinite(cost)) {
+      cov *= std::max(1.0, cost / redundancy);
+    }
   }
   if (!motion3d::CheckObservable(cov, options_.max_rotation_sigma,
                                  options_.max_translation_sigma, &reason)) {

@@ -122,6 +122,9 @@ struct PipelineHead {
   std::vector<TemporalMatch> matches;
   std::vector<StereoFeature> P, Q;
   std::vector<std::uint8_t> inlier;
+  /// Covariance of each tracked position (kTrackIntoLeft), indexed like
+  /// curr.stereo; NaN for features not tracked this frame.
+  std::vector<Eigen::Matrix2d> track_covariance;
   std::string tag;  ///< "" for head 0, "[k]" for head k (stage summaries)
 };
 
@@ -233,6 +236,7 @@ void Pipeline::Impl::FrontEnd(PipelineHead& h, const TrackingInput& tin, MotionR
   FrameState& prev = h.prev;
   FrameState& curr = h.curr;
   h.matches.clear();
+  h.track_covariance.clear();
   TrackingOutput tout;
   if (h.tracker->mode() == TrackerMode::kTrackIntoLeft) {
     // Step 3 of Doc 6.5: track into the new left image, re-match stereo.
@@ -267,6 +271,10 @@ void Pipeline::Impl::FrontEnd(PipelineHead& h, const TrackingInput& tin, MotionR
       h.matches.push_back({tout.matches[static_cast<std::size_t>(s.left_index)].prev,
                            static_cast<int>(curr.stereo.size())});
       curr.stereo.push_back(s);
+      // Indexed like curr.stereo; NaN = not a tracked feature.
+      h.track_covariance.resize(curr.stereo.size(),
+                                Eigen::Matrix2d::Constant(std::numeric_limits<double>::quiet_NaN()));
+      h.track_covariance.back() = f.covariance;
     }
     curr.left_features = tracked;
   }
@@ -299,6 +307,28 @@ void Pipeline::Impl::FrontEnd(PipelineHead& h, const TrackingInput& tin, MotionR
   for (const TemporalMatch& m : h.matches) {
     h.P.push_back(prev.stereo[static_cast<std::size_t>(m.prev)]);
     h.Q.push_back(curr.stereo[static_cast<std::size_t>(m.curr)]);
+  }
+  if (h.tracker->mode() == TrackerMode::kTrackIntoLeft) {
+    // The tracked position's own error e_t (tout.curr_left covariance) moves
+    // both current observations together (the right match follows the
+    // content at the tracked left pixel), i.e. the current point sideways by
+    // Z/f e_t; the stereo matcher only knows its disparity error. Added to Q
+    // for this motion only: as next frame's P the point is re-anchored at the
+    // tracked pixel, so curr.stereo keeps the stereo covariance.
+    for (std::size_t k = 0; k < h.matches.size(); ++k) {
+      const std::size_t c = static_cast<std::size_t>(h.matches[k].curr);
+      if (c >= h.track_covariance.size()) continue;
+      const Eigen::Matrix2d& St = h.track_covariance[c];
+      StereoFeature& q = h.Q[k];
+      const double z = q.p_cam.z();
+      if (!St.allFinite() || !(z > 0.0)) continue;
+      Eigen::Matrix<double, 3, 2> J = Eigen::Matrix<double, 3, 2>::Zero();
+      J(0, 0) = z / h.camera.fx;
+      J(1, 1) = z / h.camera.fy;
+      q.covariance += J * St * J.transpose();
+      q.left.covariance += St;
+      q.right.covariance += St;
+    }
   }
   h.inlier.assign(h.matches.size(), 1);
   if (!failure->empty()) return;

@@ -193,6 +193,57 @@ TEST(Ml, CovarianceIsHonestNees) {
   }
 }
 
+// covariance_scaling "residual": when every input covariance understates the
+// pixel noise 4x in variance (1 px noise, 0.5 px claimed), "none" reports a
+// 4x too small Sigma_M (NEES ~24) and the a posteriori variance factor brings
+// it back to ~6; with honest inputs the factor (floored at 1) changes little.
+TEST(Ml, ResidualCovarianceScalingRepairsUnderstatedInputs) {
+  const StereoCamera cam = testing::KittiLikeCamera();
+  for (const char* r : {"3d", "reprojection"}) {
+    for (const char* scaling : {"none", "residual"}) {
+      for (double true_sigma : {0.5, 1.0}) {
+        MlOptions o;
+        o.residual = r;
+        o.covariance_scaling = scaling;
+        auto solver = MakeMlSolver(o);
+        ASSERT_TRUE(solver.ok());
+        std::mt19937 rng(21);
+        const int frames = 150;
+        double nees = 0;
+        for (int f = 0; f < frames; ++f) {
+          const Eigen::Isometry3d T = testing::RandomMotion(0.1, 1.5, &rng);
+          auto s = testing::MakePair(cam, T, testing::RandomPointsInView(cam, 100, 3, 30, &rng),
+                                     NoiseModel{PixelNoise::kGaussian, true_sigma}, &rng);
+          // Claim 0.5 px whatever the true noise.
+          const double k = 0.25 / (true_sigma * true_sigma);
+          for (auto* v : {&s.prev, &s.curr}) {
+            for (StereoFeature& sf : *v) {
+              sf.covariance *= k;
+              sf.left.covariance *= k;
+              sf.right.covariance *= k;
+            }
+          }
+          MotionEstimate e = SolveWith(**solver, s, cam);
+          ASSERT_TRUE(e.success) << e.failure_reason;
+          const Vector6d d = RightPerturbationError(e.T_prev_curr, T);
+          nees += d.dot(e.covariance.ldlt().solve(d));
+        }
+        nees /= frames;
+        std::cout << "[ml] residual=" << r << " covariance_scaling=" << scaling
+                  << " true noise " << true_sigma << " px (0.5 claimed): mean NEES " << nees
+                  << "\n";
+        const bool understated = true_sigma > 0.5;
+        if (std::string(scaling) == "residual" || !understated) {
+          EXPECT_GT(nees, 4.5) << r << " " << scaling << " " << true_sigma;
+          EXPECT_LT(nees, 8.0) << r << " " << scaling << " " << true_sigma;
+        } else {
+          EXPECT_GT(nees, 18.0) << r;
+        }
+      }
+    }
+  }
+}
+
 // estimate_disparity_offset: a constant offset delta of every measured right
 // column (measured disparity = true - delta, re-triangulated as a pipeline
 // would) is recovered over a sequence, and the motion is then unbiased; with

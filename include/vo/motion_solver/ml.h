@@ -71,9 +71,17 @@ struct MlOptions {
   double disparity_offset_sigma = 0.5;    ///< px, prior sigma at start/Reset, > 0
   double disparity_offset_min_sigma = 0.02;  ///< px, floor of the running sigma, > 0
 
+  /// "none" (Matthies B.11: Sigma_M = H^-1 from the input covariances) or
+  /// "residual": Sigma_M times the a posteriori variance factor
+  /// max(1, cost / redundancy), so that errors the input covariances do not
+  /// model (patch warp, aliasing, calibration) still show in Sigma_M when they
+  /// show in the residuals (not in the seeds).
+  std::string covariance_scaling = "none";
+
   template <class V>
   void ForEachField(V& v) {
     v("residual", residual);
+    v("covariance_scaling", covariance_scaling);
     v("max_iterations", max_iterations);
     v("convergence_threshold", convergence_threshold);
     v("translation_scale", translation_scale);
@@ -88,6 +96,8 @@ struct MlOptions {
   }
   Status Validate() const {
     VO_VALIDATE(residual == "3d" || residual == "reprojection", "residual", residual);
+    VO_VALIDATE(covariance_scaling == "none" || covariance_scaling == "residual",
+                "covariance_scaling", covariance_scaling);
     VO_VALIDATE(max_iterations >= 1, "max_iterations", max_iterations);
     VO_VALIDATE(convergence_threshold > 0.0, "convergence_threshold", convergence_threshold);
     VO_VALIDATE(translation_scale > 0.0, "translation_scale", translation_scale);
