@@ -38,6 +38,20 @@ struct Candidate {
   double score;
 };
 
+// Image-sized scratch buffers, kept by the detector so that a frame does not
+// allocate (and page-fault in) ~8 MB of fresh memory: on the VM this was
+// measured on, that alone cost 30 of the 34 ms per KITTI image
+// (benchmarks/detector_benchmark.cpp, docs/performance.md).
+struct ForstnerWorkspace {
+  cv::Mat gx, gy;                // central-difference gradients
+  cv::Mat pxx, pxy, pyy;         // weighted products
+  cv::Mat sxx, sxy, syy;         // their window sums
+  cv::Mat interest;              // λmin
+};
+
+Status InterestImageInto(const cv::Mat& image, const ForstnerOptions& options,
+                         ForstnerWorkspace* ws);
+
 class ForstnerDetector final : public Detector {
  public:
   explicit ForstnerDetector(const ForstnerOptions& o) : options_(o) {}
@@ -54,17 +68,18 @@ class ForstnerDetector final : public Detector {
   bool Refine(int c, int r, Eigen::Vector2d* uv) const;
 
   ForstnerOptions options_;
-  cv::Mat gx_, gy_;
+  ForstnerWorkspace ws_;
 };
 
 bool ForstnerDetector::Refine(int c, int r, Eigen::Vector2d* uv) const {
   const int h = options_.window / 2 + 1;
-  if (c - h < 1 || r - h < 1 || c + h + 1 >= gx_.cols || r + h + 1 >= gx_.rows) return false;
+  const cv::Mat& gxm = ws_.gx;
+  if (c - h < 1 || r - h < 1 || c + h + 1 >= gxm.cols || r + h + 1 >= gxm.rows) return false;
   Eigen::Matrix2d N = Eigen::Matrix2d::Zero();
   Eigen::Vector2d b = Eigen::Vector2d::Zero();
   for (int y = r - h; y <= r + h; ++y) {
     for (int x = c - h; x <= c + h; ++x) {
-      const double gx = gx_.at<float>(y, x), gy = gy_.at<float>(y, x);
+      const double gx = ws_.gx.at<float>(y, x), gy = ws_.gy.at<float>(y, x);
       Eigen::Matrix2d ggt;
       ggt << gx * gx, gx * gy, gx * gy, gy * gy;
       N += ggt;
@@ -77,7 +92,7 @@ bool ForstnerDetector::Refine(int c, int r, Eigen::Vector2d* uv) const {
   if (!p.allFinite() || std::abs(p.x() - c) > h || std::abs(p.y() - r) > h) return false;
   // Keep the detector contract: at least `border` px from every edge.
   const double bd = options_.border;
-  if (p.x() < bd || p.y() < bd || p.x() > gx_.cols - 1 - bd || p.y() > gx_.rows - 1 - bd) return false;
+  if (p.x() < bd || p.y() < bd || p.x() > gxm.cols - 1 - bd || p.y() > gxm.rows - 1 - bd) return false;
   *uv = p;
   return true;
 }
@@ -95,9 +110,8 @@ Status ForstnerDetector::DoDetect(const std::vector<cv::Mat>& pyramid, ImageSide
   const int wanted = target - static_cast<int>(retained.size());
   if (wanted <= 0) return OkStatus();
 
-  cv::Mat interest;
-  VO_RETURN_IF_ERROR(ForstnerInterestImage(image, o, &interest));
-  Gradients(image, &gx_, &gy_);
+  VO_RETURN_IF_ERROR(InterestImageInto(image, o, &ws_));
+  const cv::Mat& interest = ws_.interest;
 
   // Grid over the image minus the border (Doc 6.5 p.7). Slide 7 asks why Yang
   // rounds the cell size up and then skips the last partial row/column: that
@@ -172,33 +186,31 @@ Status ForstnerDetector::DoDetect(const std::vector<cv::Mat>& pyramid, ImageSide
   return OkStatus();
 }
 
-}  // namespace
-
-Status ForstnerInterestImage(const cv::Mat& image, const ForstnerOptions& options,
-                             cv::Mat* interest) {
-  if (interest == nullptr) return InvalidArgumentError("ForstnerInterestImage: interest is null");
+Status InterestImageInto(const cv::Mat& image, const ForstnerOptions& options,
+                         ForstnerWorkspace* ws) {
   if (image.empty() || image.type() != CV_8UC1) {
     return InvalidArgumentError("ForstnerInterestImage: image must be a non-empty CV_8UC1");
   }
   VO_RETURN_IF_ERROR(options.Validate());
-  cv::Mat gx, gy;
-  Gradients(image, &gx, &gy);
-  const float wx = static_cast<float>(options.horizontal_weight);
-  const float sw = std::sqrt(wx);
-  cv::Mat gxx = gx.mul(gx) * wx, gxy = gx.mul(gy) * sw, gyy = gy.mul(gy);
+  Gradients(image, &ws->gx, &ws->gy);
+  const double wx = options.horizontal_weight;
+  cv::multiply(ws->gx, ws->gx, ws->pxx, wx);
+  cv::multiply(ws->gx, ws->gy, ws->pxy, std::sqrt(wx));
+  cv::multiply(ws->gy, ws->gy, ws->pyy);
   const cv::Size ksize(options.window, options.window);
   // Unnormalised box sums; the border of the result is masked below.
-  cv::boxFilter(gxx, gxx, CV_32F, ksize, cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
-  cv::boxFilter(gxy, gxy, CV_32F, ksize, cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
-  cv::boxFilter(gyy, gyy, CV_32F, ksize, cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
-  interest->create(image.size(), CV_32F);
-  interest->setTo(0);
+  cv::boxFilter(ws->pxx, ws->sxx, CV_32F, ksize, cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
+  cv::boxFilter(ws->pxy, ws->sxy, CV_32F, ksize, cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
+  cv::boxFilter(ws->pyy, ws->syy, CV_32F, ksize, cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
+  cv::Mat& interest = ws->interest;
+  interest.create(image.size(), CV_32F);
+  interest.setTo(0);
   const int b = options.border;
   for (int r = b; r < image.rows - b; ++r) {
-    const float* a = gxx.ptr<float>(r);
-    const float* m = gxy.ptr<float>(r);
-    const float* c = gyy.ptr<float>(r);
-    float* out = interest->ptr<float>(r);
+    const float* a = ws->sxx.ptr<float>(r);
+    const float* m = ws->sxy.ptr<float>(r);
+    const float* c = ws->syy.ptr<float>(r);
+    float* out = interest.ptr<float>(r);
     for (int x = b; x < image.cols - b; ++x) {
       // Smaller eigenvalue of [a m; m c].
       const double half_tr = 0.5 * (static_cast<double>(a[x]) + c[x]);
@@ -207,6 +219,17 @@ Status ForstnerInterestImage(const cv::Mat& image, const ForstnerOptions& option
       out[x] = static_cast<float>(std::max(0.0, lmin));
     }
   }
+  return OkStatus();
+}
+
+}  // namespace
+
+Status ForstnerInterestImage(const cv::Mat& image, const ForstnerOptions& options,
+                             cv::Mat* interest) {
+  if (interest == nullptr) return InvalidArgumentError("ForstnerInterestImage: interest is null");
+  ForstnerWorkspace ws;
+  VO_RETURN_IF_ERROR(InterestImageInto(image, options, &ws));
+  *interest = ws.interest;
   return OkStatus();
 }
 

@@ -296,7 +296,7 @@ class PredictedCorrelationTracker final : public Tracker {
   // clipping, or the match is ambiguous / below `min_score`.
   bool Correlate(const cv::Mat& prev_img, const cv::Mat& curr_img, const Eigen::Vector2d& u_prev,
                  const Eigen::Vector2d& center, const Eigen::Vector2i& half, double min_score,
-                 Match* m) const {
+                 bool subpixel_refine, Match* m) const {
     const int T = options_.template_size, r = T / 2;
     if (!u_prev.allFinite() || !center.allFinite()) return false;
     if (std::abs(u_prev.x()) > 1e7 || std::abs(u_prev.y()) > 1e7 || std::abs(center.x()) > 1e7 ||
@@ -317,7 +317,9 @@ class PredictedCorrelationTracker final : public Tracker {
     const cv::Mat templ = prev_img(cv::Rect(tx - r, ty - r, T, T));
     const cv::Mat search = curr_img(cv::Rect(x0, y0, x1 - x0 + 1, y1 - y0 + 1));
     CorrelationResult res;
-    if (!NavCorimg(templ, search, &res).ok() || !res.ok) return false;
+    NavCorimgOptions copt;
+    if (!subpixel_refine) copt.refine_iterations = 0;  // the parabola is enough to seed
+    if (!NavCorimg(templ, search, &res, nullptr, copt).ok() || !res.ok) return false;
     if (!(res.score >= min_score) || !res.offset.allFinite() || !res.covariance.allFinite()) {
       return false;
     }
@@ -366,7 +368,10 @@ class PredictedCorrelationTracker final : public Tracker {
         half << margin, margin;
       }
       Match next;
-      if (!Correlate(P, C, up, center, half, MinScore(k), &next)) return false;
+      // nav_corimg's Lucas-Kanade step only at the finest level: coarser
+      // results only seed the next level's +-margin window.
+      const bool finest = li + 1 == options_.levels.size();
+      if (!Correlate(P, C, up, center, half, MinScore(k), finest, &next)) return false;
       m = next;
       have = true;
       have_level = k;
@@ -400,7 +405,7 @@ class PredictedCorrelationTracker final : public Tracker {
         Match hm;
         // Strict ">" of the slide: reject equality by nudging the threshold.
         if (!Correlate(P, C, u_prev0 + off, u_new0 + off, half,
-                       std::nextafter(options_.helper_min_score, 2.0), &hm)) {
+                       std::nextafter(options_.helper_min_score, 2.0), false, &hm)) {
           continue;
         }
         d[static_cast<std::size_t>(found)] = off;
@@ -419,16 +424,22 @@ class PredictedCorrelationTracker final : public Tracker {
     return true;
   }
 
-  // Evaluates residuals (and the Jacobian when J != nullptr) of the patch at
+  // Evaluates residuals (and the normal equations when ne != nullptr) of the patch at
   // level k for level-k parameters theta; false if any sample leaves the image.
+  // The Gauss-Newton normal equations JᵀJ, Jᵀr accumulated row by row (a
+  // dynamic n x 10 Jacobian and its GEMM cost more than the residuals).
+  struct NormalEquations {
+    Matrix10d H = Matrix10d::Zero();
+    Vector10d b = Vector10d::Zero();
+  };
+
   bool Evaluate(const cv::Mat& C, const std::vector<Eigen::Vector2d>& xs,
                 const std::vector<double>& templ, const Eigen::Vector2d& uref_k,
-                const Vector10d& th, std::vector<double>* res,
-                Eigen::Matrix<double, Eigen::Dynamic, kNumParams>* J,
+                const Vector10d& th, std::vector<double>* res, NormalEquations* ne,
                 std::vector<double>* warped) const {
     const std::size_t n = xs.size();
     res->resize(n);
-    if (J != nullptr) J->resize(static_cast<Eigen::Index>(n), kNumParams);
+    if (ne != nullptr) *ne = NormalEquations();
     if (warped != nullptr) warped->resize(n);
     Eigen::Matrix2d A;
     A << th[0], th[1], th[2], th[3];
@@ -442,16 +453,16 @@ class PredictedCorrelationTracker final : public Tracker {
       const Eigen::Vector2d w = num / den;
       const Eigen::Vector2d y = uref_k + w;
       double v, gx = 0.0, gy = 0.0;
-      if (J != nullptr) {
+      if (ne != nullptr) {
         if (!SampleWithGradient(C, y.x(), y.y(), &v, &gx, &gy)) return false;
       } else if (!Bilinear(C, y.x(), y.y(), &v)) {
         return false;
       }
       (*res)[i] = alpha * v + beta - templ[i];
       if (warped != nullptr) (*warped)[i] = v;
-      if (J != nullptr) {
+      if (ne != nullptr) {
         const double ax = alpha * gx / den, ay = alpha * gy / den;
-        auto row = J->row(static_cast<Eigen::Index>(i));
+        Vector10d row;
         row[0] = ax * x.x();
         row[1] = ax * x.y();
         row[2] = ay * x.x();
@@ -464,8 +475,15 @@ class PredictedCorrelationTracker final : public Tracker {
         row[7] = -gw * x.y();
         row[8] = v;
         row[9] = 1.0;
+        const double r = (*res)[i];
+        for (int a = 0; a < kNumParams; ++a) {  // lower triangle
+          const double ra = row[a];
+          for (int c = 0; c <= a; ++c) ne->H(a, c) += ra * row[c];
+          ne->b[a] += ra * r;
+        }
       }
     }
+    if (ne != nullptr) ne->H = ne->H.selfadjointView<Eigen::Lower>();
     return true;
   }
 
@@ -489,7 +507,7 @@ class PredictedCorrelationTracker final : public Tracker {
     double score_final = 0.0;
     std::vector<Eigen::Vector2d> xs;
     std::vector<double> templ, res, res_try, warped;
-    Eigen::Matrix<double, Eigen::Dynamic, kNumParams> J;
+    NormalEquations ne;
     for (int k : options_.refine_levels) {
       const cv::Mat& P = prev.left_pyramid[static_cast<std::size_t>(k)];
       const cv::Mat& C = curr.left_pyramid[static_cast<std::size_t>(k)];
@@ -511,14 +529,13 @@ class PredictedCorrelationTracker final : public Tracker {
       th << warp.A(0, 0), warp.A(0, 1), warp.A(1, 0), warp.A(1, 1), s * warp.t.x(),
           s * warp.t.y(), warp.g.x() / s, warp.g.y() / s, warp.alpha, warp.beta;
       // A level whose warped patch leaves the current image is skipped.
-      if (!Evaluate(C, xs, templ, uref, th, &res, &J, nullptr)) continue;
+      if (!Evaluate(C, xs, templ, uref, th, &res, &ne, nullptr)) continue;
       double cost = 0.0;
       for (double e : res) cost += e * e;
       double lambda = 1e-3;
       for (int it = 0; it < options_.max_iterations; ++it) {
-        Matrix10d H = J.transpose() * J;
-        Vector10d b = J.transpose() * Eigen::Map<const Eigen::VectorXd>(
-                                          res.data(), static_cast<Eigen::Index>(res.size()));
+        Matrix10d H = ne.H;
+        Vector10d b = ne.b;
         if (!homography) {  // affine: freeze g (decoupled rows, zero step)
           for (int j : {6, 7}) {
             H.row(j).setZero();
@@ -541,7 +558,7 @@ class PredictedCorrelationTracker final : public Tracker {
           th = th_try;
           cost = cost_try;
           lambda = std::max(lambda * 0.1, 1e-9);
-          if (!Evaluate(C, xs, templ, uref, th, &res, &J, nullptr)) return false;
+          if (!Evaluate(C, xs, templ, uref, th, &res, &ne, nullptr)) return false;
           if (delta.segment<2>(4).norm() < 1e-4 && delta.head<4>().cwiseAbs().maxCoeff() < 1e-5) {
             break;
           }
@@ -556,8 +573,8 @@ class PredictedCorrelationTracker final : public Tracker {
       warp.alpha = th[8];
       warp.beta = th[9];
       if (!th.allFinite()) return false;
-      // Final statistics at this level (J and res are at th).
-      Matrix10d H = J.transpose() * J;
+      // Final statistics at this level (ne and res are at th).
+      Matrix10d H = ne.H;
       if (!homography) {
         for (int j : {6, 7}) {
           H.row(j).setZero();
