@@ -2,6 +2,14 @@
 # all four images, box-constrained matching in space and time, F verification
 # (calibration F for left/right; RANSAC F over the four image pairs in time),
 # Kanatani correction + SVD triangulation, LM point-cloud fit with Euler angles.
+# The fit is weighted by the thesis' own per-point accuracy: the expected depth
+# error of eq. 3.8/4.2 ("we know how much each feature was corrected ... how
+# exact each and every 3D-point is reconstructed", 4.2) applied along each
+# point's viewing ray, the pixel error across it (lm_cloud.h
+# expected_error_ray). The literal unweighted fit is weighting: none.
+# Measured (session 2, docs/results.md): kitti-06 t_err / r_err
+#   none 17.8 % / 0.162, expected_error (isotropic) 1.37 % / 0.059,
+#   expected_error_ray 1.10 % / 0.016 deg/m.
 pipeline:
   min_inliers: 8
   fallback: constant_velocity
@@ -17,4 +25,4 @@ tracker:
 outlier_rejectors:
   - { name: ransac_f }
 motion_solvers:
-  - { name: lm_cloud, options: { mode: rotation_translation, weighting: expected_error, residual: "3d" } }
+  - { name: lm_cloud, options: { mode: rotation_translation, weighting: expected_error_ray, residual: "3d" } }

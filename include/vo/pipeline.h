@@ -50,6 +50,15 @@ struct PipelineOptions {
   bool model_refinement = false;
   /// Drop tracks older than this many frames (0: never), forcing refresh.
   int max_track_age = 0;
+  /// Trackers that track into the left image (kTrackIntoLeft): add each
+  /// tracked position's covariance to the current point of this motion (the
+  /// right match follows the tracked pixel, so the point moves sideways by
+  /// Z/f times the tracking error, which the stereo matcher's covariance
+  /// does not contain). Not in the seeds. Measured (jpl.yaml, session 2):
+  /// synthetic drive 200 frames t_err 0.061 -> 0.048 %, motion NEES 115 -> 34
+  /// at 2 DN noise, but kitti-06 0.94 -> 1.01 % and the kitti-raw endpoint
+  /// 0.57 -> 0.95 % away from best.yaml's; so off by default.
+  bool add_tracking_covariance = false;
 
   template <class V>
   void ForEachField(V& v) {
@@ -59,6 +68,7 @@ struct PipelineOptions {
     v("prediction", prediction);
     v("model_refinement", model_refinement);
     v("max_track_age", max_track_age);
+    v("add_tracking_covariance", add_tracking_covariance);
   }
   Status Validate() const;
 };

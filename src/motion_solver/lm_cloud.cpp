@@ -93,6 +93,7 @@ using Vector4d = Eigen::Vector4d;
 struct LmPoint {
   Eigen::Vector3d P_prev, P_curr;
   double sqrt_w = 1.0;          // 3-D residual weight (sqrt)
+  Eigen::Matrix3d whiten3 = Eigen::Matrix3d::Identity();  // 3-D residual whitening ("expected_error_ray")
   Vector4d z_prev;              // prev pixels
   Eigen::Matrix4d sqrt_info;    // prev pixel whitening (upper-triangular factor)
 };
@@ -130,8 +131,8 @@ bool LmCloudSolver::Evaluate(const StereoCamera& cam, const std::vector<LmPoint>
       dX.rightCols<3>().setIdentity();
     }
     if (!reproj) {
-      r->segment<3>(3 * i) = pts[i].sqrt_w * (pts[i].P_prev - X);
-      if (J != nullptr) J->block<3, 6>(3 * i, 0) = -pts[i].sqrt_w * dX;
+      r->segment<3>(3 * i) = pts[i].sqrt_w * (pts[i].whiten3 * (pts[i].P_prev - X));
+      if (J != nullptr) J->block<3, 6>(3 * i, 0) = -pts[i].sqrt_w * (pts[i].whiten3 * dX);
     } else {
       if (!(X.z() > 1e-6)) return false;  // behind the previous camera
       const double iz = 1.0 / X.z();
@@ -174,7 +175,8 @@ Status LmCloudSolver::DoSolve(const MotionProblem& problem, MotionEstimate* out)
   }
   const StereoCamera& cam = *problem.camera;
   const bool reproj = options_.residual == "reprojection";
-  const bool weighted = options_.weighting == "expected_error";
+  const bool ray = options_.weighting == "expected_error_ray";
+  const bool weighted = options_.weighting == "expected_error" || ray;
   std::vector<LmPoint> pts(pairs.size());
   for (int i = 0; i < pairs.size(); ++i) {
     const StereoFeature& fp = (*problem.prev)[pairs.index[i]];
@@ -205,7 +207,32 @@ Status LmCloudSolver::DoSolve(const MotionProblem& problem, MotionEstimate* out)
         return fail("non-positive expected error at correspondence " +
                     std::to_string(pairs.index[i]));
       }
-      q.sqrt_w = 1.0 / std::sqrt(e2);
+      if (!ray) {
+        q.sqrt_w = 1.0 / std::sqrt(e2);
+      } else {
+        // The same expected depth error, but along the point's viewing ray
+        // (eq. 3.8 is a depth error, thesis 4.2), and the pixel error times
+        // Z / f across it: Sigma = s_lat^2 (I - d d^T) + s_ray^2 d d^T per
+        // point; the residual is whitened by (Sigma_prev + Sigma_curr)^-1/2
+        // (the small inter-frame rotation between them is ignored).
+        auto ray_cov = [&](const StereoFeature& f) {
+          const Eigen::Vector3d& X = f.p_cam;
+          const double z = X.z(), n = X.norm();
+          const Eigen::Vector3d d = X / n;
+          const double var_px = 0.25 * (f.left.covariance.trace() + f.right.covariance.trace());
+          const double lat2 = var_px * (z / cam.fx) * (z / cam.fx);
+          const double ray2 = eps2(f) * (n / z) * (n / z);
+          return Eigen::Matrix3d(lat2 * (Eigen::Matrix3d::Identity() - d * d.transpose()) +
+                                 ray2 * d * d.transpose());
+        };
+        Eigen::LLT<Eigen::Matrix3d> llt(ray_cov(fp) + ray_cov(fc));
+        if (llt.info() != Eigen::Success) {
+          return fail("3-D covariance not positive definite at correspondence " +
+                      std::to_string(pairs.index[i]));
+        }
+        const Eigen::Matrix3d L = llt.matrixL();
+        q.whiten3 = L.triangularView<Eigen::Lower>().solve(Eigen::Matrix3d::Identity());
+      }
     }
     if (reproj && weighted) {
       for (int k = 0; k < 2; ++k) {

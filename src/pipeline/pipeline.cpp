@@ -308,7 +308,7 @@ void Pipeline::Impl::FrontEnd(PipelineHead& h, const TrackingInput& tin, MotionR
     h.P.push_back(prev.stereo[static_cast<std::size_t>(m.prev)]);
     h.Q.push_back(curr.stereo[static_cast<std::size_t>(m.curr)]);
   }
-  if (h.tracker->mode() == TrackerMode::kTrackIntoLeft) {
+  if (options.add_tracking_covariance && h.tracker->mode() == TrackerMode::kTrackIntoLeft) {
     // The tracked position's own error e_t (tout.curr_left covariance) moves
     // both current observations together (the right match follows the
     // content at the tracked left pixel), i.e. the current point sideways by

@@ -8,6 +8,7 @@
 #include <iostream>
 #include <limits>
 #include <random>
+#include <string>
 
 #include "vo/geometry/so3.h"
 #include "vo/testing/motion_fixtures.h"
@@ -49,7 +50,7 @@ TEST(LmCloud, RecoversExactMotionAllVariants) {
   const StereoCamera cam = testing::KittiLikeCamera();
   std::mt19937 rng(21);
   for (const char* r : {"3d", "reprojection"}) {
-    for (const char* w : {"none", "expected_error"}) {
+    for (const char* w : {"none", "expected_error", "expected_error_ray"}) {
       LmCloudOptions o;
       o.residual = r;
       o.weighting = w;
@@ -161,14 +162,17 @@ TEST(LmCloud, ReportsNees) {
   // The LM covariance is the classical s^2 (J^T J)^-1; report its NEES on the
   // KITTI-like fixture (not required to be calibrated; see docs/motion.md).
   const StereoCamera cam = testing::KittiLikeCamera();
+  double rot_err_3d[3] = {0, 0, 0}, nees_3d[3] = {0, 0, 0};
   for (const char* r : {"3d", "reprojection"}) {
-    for (const char* w : {"none", "expected_error"}) {
+    int wi = -1;
+    for (const char* w : {"none", "expected_error", "expected_error_ray"}) {
+      ++wi;
       LmCloudOptions o;
       o.residual = r;
       o.weighting = w;
       auto solver = MakeLmCloudSolver(o);
       std::mt19937 rng(24);
-      double nees = 0, err = 0;
+      double nees = 0, err = 0, rot = 0;
       const int frames = 200;
       for (int f = 0; f < frames; ++f) {
         const Eigen::Isometry3d T = testing::RandomMotion(0.1, 1.5, &rng);
@@ -180,13 +184,23 @@ TEST(LmCloud, ReportsNees) {
         const Vector6d d = RightPerturbationError(e.T_prev_curr, T);
         nees += d.dot(e.covariance.ldlt().solve(d));
         err += d.tail<3>().norm();
+        rot += d.head<3>().norm();
       }
       std::cout << "[lm_cloud] residual=" << r << " weighting=" << w << " mean NEES over "
                 << frames << " frames = " << nees / frames << ", mean translation error "
-                << err / frames << " m\n";
+                << err / frames << " m, mean rotation error " << rot / frames << " rad\n";
       EXPECT_TRUE(std::isfinite(nees));
+      if (std::string(r) == "3d") {
+        rot_err_3d[wi] = rot / frames;
+        nees_3d[wi] = nees / frames;
+      }
     }
   }
+  // The ray-aligned weighting models the stereo error's shape, so it is the
+  // most accurate 3-D fit and its classical covariance is calibrated.
+  EXPECT_LT(rot_err_3d[2], 0.7 * rot_err_3d[1]);
+  EXPECT_GT(nees_3d[2], 4.5);
+  EXPECT_LT(nees_3d[2], 8.0);
 }
 
 }  // namespace

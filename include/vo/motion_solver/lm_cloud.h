@@ -48,7 +48,10 @@ struct LmCloudOptions {
   /// weighted by 1 / (eps_prev^2 + eps_curr^2) with eps the expected depth error
   /// of eq. 4.2 / eq. 3.9, eps = Z^2 / (f b) * sigma_disparity, sigma_disparity^2
   /// = var(uL) + var(uR) from the pixel covariances; reprojection residuals
-  /// whitened by the 2x2 pixel covariances.
+  /// whitened by the 2x2 pixel covariances. "expected_error_ray" (3d only):
+  /// the same eps, but as an error ALONG each point's viewing ray (eq. 3.8 is a
+  /// depth error) with the pixel error times Z / f across it, i.e. the 3-D
+  /// residual whitened by the sum of the two points' 3x3 covariances.
   std::string weighting = "none";
   /// "3d" or "reprojection" (see above).
   std::string residual = "3d";
@@ -79,7 +82,9 @@ struct LmCloudOptions {
   Status Validate() const {
     VO_VALIDATE(mode == "rotation_translation" || mode == "translation" || mode == "rotation",
                 "mode", mode);
-    VO_VALIDATE(weighting == "none" || weighting == "expected_error", "weighting", weighting);
+    VO_VALIDATE(weighting == "none" || weighting == "expected_error" ||
+                    weighting == "expected_error_ray",
+                "weighting", weighting);
     VO_VALIDATE(residual == "3d" || residual == "reprojection", "residual", residual);
     VO_VALIDATE(max_iterations >= 1, "max_iterations", max_iterations);
     VO_VALIDATE(initial_lambda > 0.0, "initial_lambda", initial_lambda);
