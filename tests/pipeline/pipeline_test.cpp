@@ -231,5 +231,54 @@ TEST(Pipeline, EffectiveConfigRoundTrips) {
   EXPECT_EQ(q->EffectiveConfigYaml(), yaml);
 }
 
+// add_tracking_covariance: the JPL flow (tracking into the left image) with
+// the tracked positions' covariance added to the current points gives a
+// larger motion covariance on the same frames, and the same motion to within
+// the noise; off, nothing changes (the option only touches Q of this motion).
+TEST(Pipeline, AddTrackingCovarianceWidensTheMotionCovariance) {
+  ShiftedPlane scene;
+  const std::string base = R"(
+detector: { name: forstner, options: { max_features: 120 } }
+stereo_matcher: { name: pyramid_correlation, options: { levels: [1, 0], min_range: 0.5 } }
+tracker: { name: predicted_correlation, options: { refine: none } }
+outlier_rejectors: []
+motion_solvers: [ { name: ml, options: { residual: "3d" } } ]
+)";
+  std::vector<double> trace[2];
+  std::vector<double> tx[2];
+  for (int on = 0; on < 2; ++on) {
+    const std::string yaml = std::string("pipeline: { min_inliers: 8, add_tracking_covariance: ") +
+                             (on ? "true" : "false") + " }" + base;
+    auto p = BuildFromString(yaml, scene.camera);
+    ASSERT_TRUE(p.ok()) << p.status().ToString();
+    for (int k = 0; k < 4; ++k) {
+      // Pixel noise (3 DN, seeded) so that the tracker's covariance is not
+      // just its floor.
+      StereoFrame f = scene.Frame(k);
+      for (cv::Mat* img : {&f.left, &f.right}) {
+        cv::Mat n(img->size(), CV_16SC1);
+        cv::RNG rng(static_cast<std::uint64_t>(100 + k + (img == &f.right ? 50 : 0)));
+        rng.fill(n, cv::RNG::NORMAL, 0, 3);
+        cv::Mat s16;
+        img->convertTo(s16, CV_16SC1);
+        s16 += n;
+        s16.convertTo(*img, CV_8UC1);
+      }
+      auto r = p->Process(f);
+      ASSERT_TRUE(r.ok()) << r.status().ToString();
+      ASSERT_TRUE(r->success) << r->failure_reason;
+      if (k == 0) continue;
+      ASSERT_TRUE(r->covariance_valid);
+      trace[on].push_back(r->covariance.trace());
+      tx[on].push_back(r->T_prev_curr.translation().x());
+    }
+  }
+  for (std::size_t i = 0; i < trace[0].size(); ++i) {
+    EXPECT_GT(trace[1][i], 1.05 * trace[0][i]) << "frame " << i + 1;
+    EXPECT_NEAR(tx[0][i], scene.step_m, 0.01);
+    EXPECT_NEAR(tx[1][i], scene.step_m, 0.01);
+  }
+}
+
 }  // namespace
 }  // namespace vo

@@ -5,6 +5,7 @@
 // same run twice gives bit-identical poses.
 #include <cstdlib>
 #include <cstring>
+#include <iostream>
 #include <string>
 #include <sys/stat.h>
 #include <vector>
@@ -145,6 +146,39 @@ TEST_P(PresetTest, RunsTheSyntheticDriveWithinBoundAndDeterministically) {
   std::cout << GetParam().name << " synthetic drive (" << e->path_m << " m): t_err " << e->t_err_pct
             << " %, r_err " << e->r_err_deg_per_m << " deg/m\n";
   EXPECT_LE(e->t_err_pct, GetParam().sim_t_err_pct);
+}
+
+// Issue 7: on kitti-raw-0926-0001 (no ground truth) the three presets'
+// trajectories agree within 2 % of the distance: |end_a - end_b| over the mean
+// of their path lengths, every pair. Measured (session 2): best-jpl 0.57 %,
+// best-johansson 0.21 %, jpl-johansson 0.78 %.
+TEST(PresetAgreement, KittiRawEndpointsAgreeWithinTwoPercent) {
+  const std::string dir = DataDir() + "/kitti-raw-0926-0001";
+  if (!Exists(dir)) GTEST_SKIP() << "needs " << dir;
+  const char* names[3] = {"best", "jpl", "johansson"};
+  RunResult runs[3];
+  for (int k = 0; k < 3; ++k) {
+    std::vector<Eigen::Isometry3d> gt;
+    ASSERT_NO_FATAL_FAILURE(RunKitti(names[k], dir, &gt, &runs[k]));
+    ASSERT_FALSE(runs[k].poses.empty());
+  }
+  auto path = [](const RunResult& r) {
+    double L = 0;
+    for (std::size_t i = 1; i < r.poses.size(); ++i) {
+      L += (r.poses[i].translation() - r.poses[i - 1].translation()).norm();
+    }
+    return L;
+  };
+  for (int a = 0; a < 3; ++a) {
+    for (int b = a + 1; b < 3; ++b) {
+      const double L = 0.5 * (path(runs[a]) + path(runs[b]));
+      const double d =
+          (runs[a].poses.back().translation() - runs[b].poses.back().translation()).norm();
+      std::cout << names[a] << " vs " << names[b] << ": endpoints " << d << " m apart = "
+                << 100.0 * d / L << " % of " << L << " m\n";
+      EXPECT_LE(d, 0.02 * L) << names[a] << " vs " << names[b];
+    }
+  }
 }
 
 // Bounds are issue 7's targets: jpl and johansson t_err <= 2 % on kitti-06,
