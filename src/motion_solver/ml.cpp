@@ -275,6 +275,38 @@ double CostReproj(const StereoCamera& cam, const std::vector<ReprojPoint>& pts,
   return c;
 }
 
+// Adds one point's contribution to the reduced (point-eliminated) system of
+// the two-frame bundle adjustment with K motion parameters: the Schur
+// complement B^T (I - A (A^T A)^-1 A^T) B and B^T (I - ...) r of the whitened
+// stacks A = d r / d X, B = d r / d m, r over both frames, computed as the
+// projection onto the complement of A's column space by QR so that it stays
+// positive semidefinite. The textbook Hmm - hmx hxx^-1 hmx^T cancels
+// catastrophically for far points (hxx is nearly singular in depth), which
+// made S indefinite: "singular reduced normal matrix" and Gauss-Newton steps
+// that do not descend (seen on KITTI).
+template <int K>
+void AccumulateReducedPoint(const ReprojPoint& pt, const Matrix43d& Jp_x, const Matrix43d& Jc_x,
+                            const Eigen::Matrix<double, 4, K>& Jp_m,
+                            const Eigen::Matrix<double, 4, K>& Jc_m, const Vector4d& rp,
+                            const Vector4d& rc, Eigen::Matrix<double, K, K>* S,
+                            Eigen::Matrix<double, K, 1>* b) {
+  Eigen::Matrix<double, 8, 3> A;
+  Eigen::Matrix<double, 8, K> B;
+  Eigen::Matrix<double, 8, 1> r;
+  A.template topRows<4>() = pt.U_prev * Jp_x;
+  A.template bottomRows<4>() = pt.U_curr * Jc_x;
+  B.template topRows<4>() = pt.U_prev * Jp_m;
+  B.template bottomRows<4>() = pt.U_curr * Jc_m;
+  r.template head<4>() = pt.U_prev * rp;
+  r.template tail<4>() = pt.U_curr * rc;
+  Eigen::HouseholderQR<Eigen::Matrix<double, 8, 3>> qr(A);
+  const Eigen::Matrix<double, 8, 3> Q = qr.householderQ() * Eigen::Matrix<double, 8, 3>::Identity();
+  const Eigen::Matrix<double, 8, K> Bp = B - Q * (Q.transpose() * B);
+  const Eigen::Matrix<double, 8, 1> rpj = r - Q * (Q.transpose() * r);
+  *S += Bp.transpose() * Bp;
+  *b += Bp.transpose() * rpj;
+}
+
 // Builds the reduced system S dm = -b; returns per-point blocks for
 // back-substitution.
 void ReprojNormal(const StereoCamera& cam, const std::vector<ReprojPoint>& pts,
@@ -307,25 +339,7 @@ void ReprojNormal(const StereoCamera& cam, const std::vector<ReprojPoint>& pts,
     const Eigen::Vector3d g_x =
         Jp_x.transpose() * pts[i].W_prev * rp + Jc_x.transpose() * pts[i].W_curr * rc;
     const Eigen::Matrix3d hxx_inv = hxx.inverse();
-    // Schur complement by QR projection (see ReprojNormalOffset): the
-    // textbook Hmm - hmx hxx^-1 hmx^T loses positive semi-definiteness to
-    // cancellation for far points.
-    Eigen::Matrix<double, 8, 3> A;
-    Eigen::Matrix<double, 8, 6> B;
-    Eigen::Matrix<double, 8, 1> r;
-    A.topRows<4>() = pts[i].U_prev * Jp_x;
-    A.bottomRows<4>() = pts[i].U_curr * Jc_x;
-    B.topRows<4>().setZero();
-    B.bottomRows<4>() = pts[i].U_curr * Jc_m;
-    r.head<4>() = pts[i].U_prev * rp;
-    r.tail<4>() = pts[i].U_curr * rc;
-    Eigen::HouseholderQR<Eigen::Matrix<double, 8, 3>> qr(A);
-    const Eigen::Matrix<double, 8, 3> Q =
-        qr.householderQ() * Eigen::Matrix<double, 8, 3>::Identity();
-    const Eigen::Matrix<double, 8, 6> Bp = B - Q * (Q.transpose() * B);
-    const Eigen::Matrix<double, 8, 1> rpj = r - Q * (Q.transpose() * r);
-    *S += Bp.transpose() * Bp;
-    *b += Bp.transpose() * rpj;
+    AccumulateReducedPoint<6>(pts[i], Jp_x, Jc_x, Matrix46d::Zero(), Jc_m, rp, rc, S, b);
     (*Hmx)[i] = hmx;
     (*Hxx_inv)[i] = hxx_inv;
     (*gx)[i] = g_x;
@@ -459,30 +473,7 @@ void ReprojNormalOffset(const StereoCamera& cam, const std::vector<ReprojPoint>&
     const Eigen::Vector3d g_x =
         Jp_x.transpose() * pts[i].W_prev * rp + Jc_x.transpose() * pts[i].W_curr * rc;
     const Eigen::Matrix3d hxx_inv = hxx.inverse();
-    // The point's Schur complement B^T (I - A (A^T A)^-1 A^T) B (whitened
-    // stacks A = d r / d X, B = d r / d m over both frames) computed as the
-    // projection onto the complement of A's column space by QR, so that it
-    // stays positive semidefinite. The textbook Hmm - hmx hxx^-1 hmx^T cancels
-    // catastrophically for far points (hxx is nearly singular in depth), which
-    // made S indefinite: "singular reduced normal matrix" and Gauss-Newton
-    // steps that do not descend (seen on KITTI).
-    Eigen::Matrix<double, 8, 3> A;
-    Eigen::Matrix<double, 8, 7> B;
-    Eigen::Matrix<double, 8, 1> r;
-    const Eigen::Matrix4d Up = pts[i].U_prev, Uc = pts[i].U_curr;
-    A.topRows<4>() = Up * Jp_x;
-    A.bottomRows<4>() = Uc * Jc_x;
-    B.topRows<4>() = Up * Jp_m;
-    B.bottomRows<4>() = Uc * Jc_m;
-    r.head<4>() = Up * rp;
-    r.tail<4>() = Uc * rc;
-    Eigen::HouseholderQR<Eigen::Matrix<double, 8, 3>> qr(A);
-    const Eigen::Matrix<double, 8, 3> Q =
-        qr.householderQ() * Eigen::Matrix<double, 8, 3>::Identity();
-    const Eigen::Matrix<double, 8, 7> Bp = B - Q * (Q.transpose() * B);
-    const Eigen::Matrix<double, 8, 1> rpj = r - Q * (Q.transpose() * r);
-    *S += Bp.transpose() * Bp;
-    *b += Bp.transpose() * rpj;
+    AccumulateReducedPoint<7>(pts[i], Jp_x, Jc_x, Jp_m, Jc_m, rp, rc, S, b);
     (*Hmx)[i] = hmx;
     (*Hxx_inv)[i] = hxx_inv;
     (*gx)[i] = g_x;

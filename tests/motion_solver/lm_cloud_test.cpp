@@ -11,6 +11,7 @@
 #include <string>
 
 #include "vo/geometry/so3.h"
+#include "support/solve_pair.h"
 #include "vo/testing/motion_fixtures.h"
 
 namespace vo {
@@ -19,18 +20,7 @@ namespace {
 using testing::NoiseModel;
 using testing::PixelNoise;
 
-MotionEstimate SolveWith(MotionSolver& solver, const testing::SyntheticPair& s,
-                         const StereoCamera& cam, const MotionPrior* prior = nullptr) {
-  MotionProblem p;
-  p.prev = &s.prev;
-  p.curr = &s.curr;
-  p.inlier = &s.inlier;
-  p.camera = &cam;
-  p.prior = prior;
-  MotionEstimate e;
-  EXPECT_TRUE(solver.Solve(p, &e).ok());
-  return e;
-}
+using testing::SolveWith;
 
 TEST(LmCloud, EulerMatchesEquation320) {
   const double phi = 0.3, theta = -0.2, psi = 0.7;
@@ -84,7 +74,7 @@ TEST(LmCloud, TranslationAndRotationModes) {
   prior.rotation_only = true;
   prior.T_prev_curr.linear() = T.linear();
   prior.covariance = Matrix6d::Identity() * 1e-6;
-  MotionEstimate e = SolveWith(**solver, s, cam, &prior);
+  MotionEstimate e = SolveWith(**solver, s, cam, nullptr, &prior);
   ASSERT_TRUE(e.success) << e.failure_reason;
   EXPECT_LE(RightPerturbationError(e.T_prev_curr, T).norm(), 1e-9);
   // Without a prior the rotation is identity: pure translation is recovered,
@@ -119,7 +109,7 @@ TEST(LmCloud, TranslationAndRotationModes) {
   gyro.T_prev_curr.translation() = Eigen::Vector3d(5, 5, 5);
   gyro.covariance = Matrix6d::Identity() * 1e6;
   gyro.covariance.topLeftCorner<3, 3>() = Eigen::Matrix3d::Identity() * 1e-6;
-  e = SolveWith(**solver, sr, cam, &gyro);
+  e = SolveWith(**solver, sr, cam, nullptr, &gyro);
   ASSERT_TRUE(e.success) << e.failure_reason;
   EXPECT_LE(RightPerturbationError(e.T_prev_curr, Tr).norm(), 1e-9);
   EXPECT_LT(e.T_prev_curr.translation().norm(), 1e-15);
@@ -131,11 +121,7 @@ TEST(LmCloud, BadInputFailsWithReason) {
   auto solver = MakeLmCloudSolver();
   const Eigen::Isometry3d T = testing::RandomMotion(0.05, 1.0, &rng);
   auto check_fails = [&](const testing::SyntheticPair& s, const std::string& what) {
-    MotionEstimate e = SolveWith(**solver, s, cam);
-    EXPECT_FALSE(e.success) << what;
-    EXPECT_FALSE(e.covariance_valid) << what;
-    EXPECT_FALSE(e.failure_reason.empty()) << what;
-    std::cout << "[lm_cloud] " << what << " -> " << e.failure_reason << "\n";
+    testing::ExpectFailsWithReason(**solver, s, cam, "lm_cloud", what);
   };
   check_fails(testing::MakePair(cam, T, testing::RandomPointsInView(cam, 2, 5, 10, &rng),
                                 NoiseModel(), &rng),

@@ -11,6 +11,7 @@
 
 #include "vo/geometry/so3.h"
 #include "vo/motion_solver/schonemann.h"
+#include "support/solve_pair.h"
 #include "vo/testing/motion_fixtures.h"
 
 namespace vo {
@@ -19,18 +20,7 @@ namespace {
 using testing::NoiseModel;
 using testing::PixelNoise;
 
-MotionEstimate SolveWith(MotionSolver& solver, const testing::SyntheticPair& s,
-                         const StereoCamera& cam, const MotionEstimate* initial = nullptr) {
-  MotionProblem p;
-  p.prev = &s.prev;
-  p.curr = &s.curr;
-  p.inlier = &s.inlier;
-  p.camera = &cam;
-  p.initial = initial;
-  MotionEstimate e;
-  EXPECT_TRUE(solver.Solve(p, &e).ok());
-  return e;
-}
+using testing::SolveWith;
 
 TEST(Ml, ConversionToRightPerturbationMatchesFiniteDifferences) {
   std::mt19937 rng(10);
@@ -128,11 +118,7 @@ TEST(Ml, BadInputFailsWithReason) {
     auto solver = MakeMlSolver(o);
     const Eigen::Isometry3d T = testing::RandomMotion(0.05, 1.0, &rng);
     auto check_fails = [&](const testing::SyntheticPair& s, const std::string& what) {
-      MotionEstimate e = SolveWith(**solver, s, cam);
-      EXPECT_FALSE(e.success) << r << " " << what;
-      EXPECT_FALSE(e.covariance_valid) << what;
-      EXPECT_FALSE(e.failure_reason.empty()) << what;
-      std::cout << "[ml " << r << "] " << what << " -> " << e.failure_reason << "\n";
+      testing::ExpectFailsWithReason(**solver, s, cam, std::string("ml ") + r, what);
     };
     check_fails(testing::MakePair(cam, T, testing::RandomPointsInView(cam, 2, 5, 10, &rng),
                                   NoiseModel(), &rng),

@@ -10,6 +10,7 @@
 #include <random>
 
 #include "vo/geometry/so3.h"
+#include "support/solve_pair.h"
 #include "vo/testing/motion_fixtures.h"
 
 namespace vo {
@@ -18,17 +19,7 @@ namespace {
 using testing::NoiseModel;
 using testing::PixelNoise;
 
-MotionEstimate SolveWith(MotionSolver& solver, const testing::SyntheticPair& s,
-                         const StereoCamera& cam) {
-  MotionProblem p;
-  p.prev = &s.prev;
-  p.curr = &s.curr;
-  p.inlier = &s.inlier;
-  p.camera = &cam;
-  MotionEstimate e;
-  EXPECT_TRUE(solver.Solve(p, &e).ok());
-  return e;
-}
+using testing::SolveWith;
 
 TEST(Schonemann, RejectsBadOptions) {
   SchonemannOptions o;
@@ -89,11 +80,7 @@ TEST(Schonemann, BadInputFailsWithReason) {
   auto solver = MakeSchonemannSolver();
   const Eigen::Isometry3d T = testing::RandomMotion(0.05, 1.0, &rng);
   auto check_fails = [&](const testing::SyntheticPair& s, const std::string& what) {
-    MotionEstimate e = SolveWith(**solver, s, cam);
-    EXPECT_FALSE(e.success) << what;
-    EXPECT_FALSE(e.covariance_valid) << what;
-    EXPECT_FALSE(e.failure_reason.empty()) << what;
-    std::cout << "[schonemann] " << what << " -> " << e.failure_reason << "\n";
+    testing::ExpectFailsWithReason(**solver, s, cam, "schonemann", what);
   };
   {  // fewer than 3 points
     auto s = testing::MakePair(cam, T, testing::RandomPointsInView(cam, 2, 5, 10, &rng),

@@ -18,24 +18,6 @@ namespace {
 using testing::NoiseModel;
 using testing::PixelNoise;
 
-std::vector<bool> InjectOutliers(testing::SyntheticPair* s, const StereoCamera& cam,
-                                 double fraction, std::mt19937* rng) {
-  std::vector<bool> out(s->prev.size(), false);
-  std::uniform_real_distribution<double> u(0, 1);
-  for (std::size_t i = 0; i < s->prev.size(); ++i) {
-    if (u(*rng) >= fraction) continue;
-    StereoFeature f;
-    while (true) {
-      const auto p = testing::RandomPointsInView(cam, 1, 3, 30, rng)[0];
-      if ((p - s->true_curr[i]).norm() < 2.0) continue;
-      if (testing::Observe(cam, p, NoiseModel{PixelNoise::kGaussian, 0.5}, rng, &f)) break;
-    }
-    s->curr[i] = f;
-    out[i] = true;
-  }
-  return out;
-}
-
 MotionEstimate Fit(MotionSolver& solver, const testing::SyntheticPair& s,
                    const std::vector<std::uint8_t>& mask, const StereoCamera& cam) {
   MotionProblem p;
@@ -106,7 +88,7 @@ TEST(ResidualRigidity, RemovesOutliersWithRefitLoop) {
         auto s = testing::MakePair(cam, testing::RandomMotion(0.1, 1.5, &rng),
                                    testing::RandomPointsInView(cam, 100, 3, 30, &rng),
                                    NoiseModel{PixelNoise::kGaussian, 0.5}, &rng);
-        auto is_out = InjectOutliers(&s, cam, fraction, &rng);
+        auto is_out = testing::InjectGrossOutliers(&s, cam, fraction, &rng);
         RunLoop(**rej, **ml, s, is_out, s.inlier, cam, &r);
       }
       const double removed = double(r.removed) / r.outliers, kept = double(r.kept) / r.inliers;
@@ -136,7 +118,7 @@ TEST(ResidualRigidity, AfterRigidityTestOne) {
     auto s = testing::MakePair(cam, testing::RandomMotion(0.1, 1.5, &rng),
                                testing::RandomPointsInView(cam, 100, 3, 30, &rng),
                                NoiseModel{PixelNoise::kGaussian, 0.5}, &rng);
-    auto is_out = InjectOutliers(&s, cam, 0.3, &rng);
+    auto is_out = testing::InjectGrossOutliers(&s, cam, 0.3, &rng);
     std::vector<std::uint8_t> mask = s.inlier;
     RejectionInput in;
     in.prev = &s.prev;
@@ -159,7 +141,7 @@ TEST(ResidualRigidity, WorstOnlyAndFailedMotion) {
   auto s = testing::MakePair(cam, testing::RandomMotion(0.1, 1.5, &rng),
                              testing::RandomPointsInView(cam, 60, 3, 30, &rng),
                              NoiseModel{PixelNoise::kGaussian, 0.5}, &rng);
-  auto is_out = InjectOutliers(&s, cam, 0.3, &rng);
+  auto is_out = testing::InjectGrossOutliers(&s, cam, 0.3, &rng);
   int n_out = 0;
   for (bool b : is_out) n_out += b;
   ASSERT_GE(n_out, 5);

@@ -16,26 +16,6 @@ namespace {
 using testing::NoiseModel;
 using testing::PixelNoise;
 
-// Replaces a fraction of the current features by observations of unrelated
-// points (gross mismatches); returns the outlier flags.
-std::vector<bool> InjectOutliers(testing::SyntheticPair* s, const StereoCamera& cam,
-                                 double fraction, std::mt19937* rng) {
-  std::vector<bool> out(s->prev.size(), false);
-  std::uniform_real_distribution<double> u(0, 1);
-  for (std::size_t i = 0; i < s->prev.size(); ++i) {
-    if (u(*rng) >= fraction) continue;
-    StereoFeature f;
-    while (true) {
-      const auto p = testing::RandomPointsInView(cam, 1, 3, 30, rng)[0];
-      if ((p - s->true_curr[i]).norm() < 2.0) continue;  // make it gross
-      if (testing::Observe(cam, p, NoiseModel{PixelNoise::kGaussian, 0.5}, rng, &f)) break;
-    }
-    s->curr[i] = f;
-    out[i] = true;
-  }
-  return out;
-}
-
 struct Rates {
   int outliers = 0, outliers_removed = 0, inliers = 0, inliers_kept = 0;
 };
@@ -62,7 +42,7 @@ Rates RunTrials(const RigidityOptions& o, const StereoCamera& cam, int trials, d
     const Eigen::Isometry3d T = testing::RandomMotion(0.1, 1.5, &rng);
     auto s = testing::MakePair(cam, T, testing::RandomPointsInView(cam, 120, 3, 30, &rng),
                                NoiseModel{PixelNoise::kGaussian, 0.5}, &rng);
-    auto is_out = InjectOutliers(&s, cam, fraction, &rng);
+    auto is_out = testing::InjectGrossOutliers(&s, cam, fraction, &rng);
     RejectionInput in;
     in.prev = &s.prev;
     in.curr = &s.curr;
@@ -113,7 +93,7 @@ TEST(Rigidity, DeterministicSubsamplingAndBadPoints) {
   auto s = testing::MakePair(cam, testing::RandomMotion(0.1, 1.0, &rng),
                              testing::RandomPointsInView(cam, 80, 3, 30, &rng),
                              NoiseModel{PixelNoise::kGaussian, 0.5}, &rng);
-  InjectOutliers(&s, cam, 0.3, &rng);
+  testing::InjectGrossOutliers(&s, cam, 0.3, &rng);
   s.prev[5].covariance(0, 0) = std::numeric_limits<double>::quiet_NaN();
   RigidityOptions o;
   o.max_partners = 10;

@@ -223,5 +223,27 @@ inline double ChiSquareQuantile(double k, double z) {
   return k * c * c * c;
 }
 
+/// Replaces each current feature of `s`, with probability `fraction`, by an
+/// observation (0.5 px Gaussian noise) of an unrelated random point at least
+/// 2 m from the true one: gross mismatches for outlier-rejection tests.
+/// Returns the outlier flags.
+inline std::vector<bool> InjectGrossOutliers(SyntheticPair* s, const StereoCamera& cam,
+                                             double fraction, std::mt19937* rng) {
+  std::vector<bool> out(s->prev.size(), false);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (std::size_t i = 0; i < s->prev.size(); ++i) {
+    if (u(*rng) >= fraction) continue;
+    StereoFeature f;
+    while (true) {
+      const Eigen::Vector3d p = RandomPointsInView(cam, 1, 3, 30, rng)[0];
+      if ((p - s->true_curr[i]).norm() < 2.0) continue;  // make it gross
+      if (Observe(cam, p, NoiseModel{PixelNoise::kGaussian, 0.5}, rng, &f)) break;
+    }
+    s->curr[i] = f;
+    out[i] = true;
+  }
+  return out;
+}
+
 }  // namespace testing
 }  // namespace vo
