@@ -70,7 +70,10 @@ struct RansacFStats {
   int kept = 0;                         ///< entries still 1 on output
   std::array<int, 4> inliers{};         ///< per combination (order in the header comment)
   std::array<int, 4> iterations{};      ///< RANSAC iterations run per combination
-  std::array<Eigen::Matrix3d, 4> F{};   ///< final F per combination (x_prev^T F x_curr = 0)
+  /// Final F per combination (x_prev^T F x_curr = 0); zero until tested
+  /// (Eigen matrices are not value-initialised by {}).
+  std::array<Eigen::Matrix3d, 4> F = {Eigen::Matrix3d::Zero(), Eigen::Matrix3d::Zero(),
+                                      Eigen::Matrix3d::Zero(), Eigen::Matrix3d::Zero()};
   bool tested = false;                  ///< false: too few points or no consensus
   std::int64_t too_few_frames = 0;      ///< calls with < 8 active correspondences
   std::int64_t no_consensus_frames = 0; ///< calls where a combination had no consensus

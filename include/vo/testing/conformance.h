@@ -91,7 +91,9 @@ TEST_P(DetectorConformance, FindsSortedFeaturesInsideTheImage) {
     const Eigen::Vector2d& uv = out.features[i].uv;
     EXPECT_TRUE(uv.x() >= 0 && uv.y() >= 0 && uv.x() <= scene.camera.width - 1 &&
                 uv.y() <= scene.camera.height - 1);
-    if (i > 0) EXPECT_LE(out.features[i].score, out.features[i - 1].score);
+    if (i > 0) {
+      EXPECT_LE(out.features[i].score, out.features[i - 1].score);
+    }
   }
   if (d->ProducesDescriptors()) {
     EXPECT_EQ(out.descriptors.rows, static_cast<int>(out.size()));
