@@ -178,6 +178,7 @@ Status LmCloudSolver::DoSolve(const MotionProblem& problem, MotionEstimate* out)
   const bool ray = options_.weighting == "expected_error_ray";
   const bool weighted = options_.weighting == "expected_error" || ray;
   std::vector<LmPoint> pts(pairs.size());
+  int ranged = 0;  // expected_error_ray: points with a usable depth in both frames
   for (int i = 0; i < pairs.size(); ++i) {
     const StereoFeature& fp = (*problem.prev)[pairs.index[i]];
     const StereoFeature& fc = (*problem.curr)[pairs.index[i]];
@@ -225,13 +226,18 @@ Status LmCloudSolver::DoSolve(const MotionProblem& problem, MotionEstimate* out)
           return Eigen::Matrix3d(lat2 * (Eigen::Matrix3d::Identity() - d * d.transpose()) +
                                  ray2 * d * d.transpose());
         };
-        Eigen::LLT<Eigen::Matrix3d> llt(ray_cov(fp) + ray_cov(fc));
-        if (llt.info() != Eigen::Success) {
+        const Eigen::Matrix3d S = ray_cov(fp) + ray_cov(fc);
+        Eigen::LLT<Eigen::Matrix3d> llt(S);
+        if (!S.allFinite() || llt.info() != Eigen::Success) {
           return fail("3-D covariance not positive definite at correspondence " +
                       std::to_string(pairs.index[i]));
         }
         const Eigen::Matrix3d L = llt.matrixL();
         q.whiten3 = L.triangularView<Eigen::Lower>().solve(Eigen::Matrix3d::Identity());
+        const double rel = options_.max_relative_depth_error;
+        if (std::sqrt(eps2(fp)) <= rel * fp.p_cam.z() && std::sqrt(eps2(fc)) <= rel * fc.p_cam.z()) {
+          ++ranged;
+        }
       }
     }
     if (reproj && weighted) {
@@ -250,6 +256,13 @@ Status LmCloudSolver::DoSolve(const MotionProblem& problem, MotionEstimate* out)
     }
   }
 
+  if (ray && !reproj && ranged < options_.min_points) {
+    std::ostringstream os;
+    os << "motion not observable: only " << ranged << " of " << pairs.size()
+       << " points have an expected depth error below " << options_.max_relative_depth_error
+       << " of their depth (all points far)";
+    return fail(os.str());
+  }
   // Fixed parts come from the prior when valid (thesis 4.3: the rotation
   // from the gyro in "Translation" mode), else identity / zero.
   // A rotation-only prior (gyro) knows nothing of the translation: in

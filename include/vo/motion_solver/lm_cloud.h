@@ -64,6 +64,13 @@ struct LmCloudOptions {
   /// Fail when the covariance (when valid) gives a rotation / translation
   /// standard deviation above these (rad / m): motion not observable, e.g. all
   /// points at 1 km. 0 disables. >= 0.
+  /// expected_error_ray only: a fit needs at least min_points correspondences
+  /// whose expected depth error is at most this fraction of their depth in both
+  /// frames; else it fails as "not observable (all points far)". The ray
+  /// weighting trusts far points across their rays, and for points with
+  /// (nearly) unknown depth the linearised covariance is then far too small
+  /// (all points at 1 km, 1 m forward: 0.77 m error claimed as 0.06 m). > 0.
+  double max_relative_depth_error = 0.5;
   double max_rotation_sigma = 0.1;
   double max_translation_sigma = 1.0;
 
@@ -76,6 +83,7 @@ struct LmCloudOptions {
     v("initial_lambda", initial_lambda);
     v("step_tolerance", step_tolerance);
     v("min_points", min_points);
+    v("max_relative_depth_error", max_relative_depth_error);
     v("max_rotation_sigma", max_rotation_sigma);
     v("max_translation_sigma", max_translation_sigma);
   }
@@ -90,6 +98,8 @@ struct LmCloudOptions {
     VO_VALIDATE(initial_lambda > 0.0, "initial_lambda", initial_lambda);
     VO_VALIDATE(step_tolerance > 0.0, "step_tolerance", step_tolerance);
     VO_VALIDATE(min_points >= 1, "min_points", min_points);
+    VO_VALIDATE(max_relative_depth_error > 0.0, "max_relative_depth_error",
+                max_relative_depth_error);
     VO_VALIDATE(max_rotation_sigma >= 0.0, "max_rotation_sigma", max_rotation_sigma);
     VO_VALIDATE(max_translation_sigma >= 0.0, "max_translation_sigma", max_translation_sigma);
     return OkStatus();
