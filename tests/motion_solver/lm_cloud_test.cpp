@@ -128,29 +128,10 @@ TEST(LmCloud, BadInputFailsWithReason) {
     auto check_fails = [&](const testing::SyntheticPair& s, const std::string& what) {
       testing::ExpectFailsWithReason(**solver, s, cam, tag, what);
     };
-    auto pair20 = [&]() {
-      return testing::MakePair(cam, T, testing::RandomPointsInView(cam, 20, 5, 10, &rng),
-                               NoiseModel(), &rng);
-    };
-    check_fails(testing::MakePair(cam, T, testing::RandomPointsInView(cam, 2, 5, 10, &rng),
-                                  NoiseModel(), &rng),
-                "2 points");
-    std::vector<Eigen::Vector3d> line;
-    for (int i = 0; i < 10; ++i) line.emplace_back(-1.0 + 0.2 * i, 0.5, 8.0 + 0.5 * i);
-    check_fails(testing::MakePair(cam, T, line, NoiseModel(), &rng), "collinear");
-    Eigen::Isometry3d Ts = Eigen::Isometry3d::Identity();
-    Ts.translation() = Eigen::Vector3d(0, 0, 1);
-    check_fails(testing::MakePair(cam, Ts, testing::RandomPointsInView(cam, 100, 990, 1010, &rng),
-                                  NoiseModel{PixelNoise::kGaussian, 0.5}, &rng, false),
-                "1 km");
-    auto s = pair20();
-    s.curr[2].covariance(2, 2) = std::numeric_limits<double>::quiet_NaN();
-    check_fails(s, "NaN covariance");
-    s = pair20();
-    s.curr[2].p_cam.y() = std::numeric_limits<double>::quiet_NaN();
-    check_fails(s, "NaN point");
+    for (const auto& c : testing::DegenerateMotionCases(cam, T, &rng)) check_fails(c.second, c.first);
     if (std::string(w) != "none") {  // the weighted fits read the pixel covariances
-      s = pair20();
+      auto s = testing::MakePair(cam, T, testing::RandomPointsInView(cam, 20, 5, 10, &rng),
+                                 NoiseModel(), &rng);
       s.curr[2].left.covariance(0, 0) = std::numeric_limits<double>::quiet_NaN();
       check_fails(s, "NaN pixel covariance");
     }

@@ -120,17 +120,7 @@ TEST(Ml, BadInputFailsWithReason) {
     auto check_fails = [&](const testing::SyntheticPair& s, const std::string& what) {
       testing::ExpectFailsWithReason(**solver, s, cam, std::string("ml ") + r, what);
     };
-    check_fails(testing::MakePair(cam, T, testing::RandomPointsInView(cam, 2, 5, 10, &rng),
-                                  NoiseModel(), &rng),
-                "2 points");
-    std::vector<Eigen::Vector3d> line;
-    for (int i = 0; i < 10; ++i) line.emplace_back(-1.0 + 0.2 * i, 0.5, 8.0 + 0.5 * i);
-    check_fails(testing::MakePair(cam, T, line, NoiseModel(), &rng), "collinear");
-    Eigen::Isometry3d Ts = Eigen::Isometry3d::Identity();
-    Ts.translation() = Eigen::Vector3d(0, 0, 1);
-    auto far = testing::MakePair(cam, Ts, testing::RandomPointsInView(cam, 100, 990, 1010, &rng),
-                                 NoiseModel{PixelNoise::kGaussian, 0.5}, &rng, false);
-    check_fails(far, "1 km");
+    for (const auto& c : testing::DegenerateMotionCases(cam, T, &rng)) check_fails(c.second, c.first);
     auto s = testing::MakePair(cam, T, testing::RandomPointsInView(cam, 20, 5, 10, &rng),
                                NoiseModel(), &rng);
     s.prev[3].covariance(0, 0) = std::numeric_limits<double>::quiet_NaN();

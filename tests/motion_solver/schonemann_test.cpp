@@ -82,11 +82,7 @@ TEST(Schonemann, BadInputFailsWithReason) {
   auto check_fails = [&](const testing::SyntheticPair& s, const std::string& what) {
     testing::ExpectFailsWithReason(**solver, s, cam, "schonemann", what);
   };
-  {  // fewer than 3 points
-    auto s = testing::MakePair(cam, T, testing::RandomPointsInView(cam, 2, 5, 10, &rng),
-                               NoiseModel(), &rng);
-    check_fails(s, "2 points");
-  }
+  for (const auto& c : testing::DegenerateMotionCases(cam, T, &rng)) check_fails(c.second, c.first);
   {  // all masked out
     auto s = testing::MakePair(cam, T, testing::RandomPointsInView(cam, 20, 5, 10, &rng),
                                NoiseModel(), &rng);
@@ -94,27 +90,10 @@ TEST(Schonemann, BadInputFailsWithReason) {
     s.inlier[0] = s.inlier[1] = 1;
     check_fails(s, "2 inliers of 20");
   }
-  {  // collinear
-    std::vector<Eigen::Vector3d> line;
-    for (int i = 0; i < 10; ++i) line.emplace_back(-1.0 + 0.2 * i, 0.5, 8.0 + 0.5 * i);
-    auto s = testing::MakePair(cam, T, line, NoiseModel(), &rng);
-    ASSERT_EQ(s.prev.size(), 10u);
-    check_fails(s, "collinear");
-  }
   {  // coincident
     std::vector<Eigen::Vector3d> same(10, Eigen::Vector3d(0.3, 0.2, 9.0));
     auto s = testing::MakePair(cam, T, same, NoiseModel(), &rng);
     check_fails(s, "coincident");
-  }
-  {  // all points at 1 km, realistic 0.5 px noise: translation unobservable
-    std::vector<Eigen::Vector3d> far = testing::RandomPointsInView(cam, 100, 990, 1010, &rng);
-    NoiseModel n{PixelNoise::kGaussian, 0.5};
-    Eigen::Isometry3d Ts = Eigen::Isometry3d::Identity();
-    Ts.translation() = Eigen::Vector3d(0, 0, 1);
-    auto s = testing::MakePair(cam, Ts, far, n, &rng, /*require_in_image=*/false);
-    // drop points whose noisy disparity went negative (not triangulated)
-    ASSERT_GE(s.prev.size(), 30u);
-    check_fails(s, "1 km");
   }
   {  // NaN covariance
     auto s = testing::MakePair(cam, T, testing::RandomPointsInView(cam, 20, 5, 10, &rng),

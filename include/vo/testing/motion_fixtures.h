@@ -13,6 +13,9 @@
 
 #include <cmath>
 #include <cstdint>
+#include <limits>
+#include <string>
+#include <utility>
 #include <random>
 #include <vector>
 
@@ -243,6 +246,33 @@ inline std::vector<bool> InjectGrossOutliers(SyntheticPair* s, const StereoCamer
     out[i] = true;
   }
   return out;
+}
+
+/// Point sets every motion solver must refuse with a failure reason (never a
+/// silent or confident wrong motion), named: "2 points", "collinear", "1 km"
+/// (all points ~1 km away, 0.5 px noise, 1 m forward: translation
+/// unobservable), "NaN covariance", "NaN point". `T` is the motion of the
+/// well-conditioned ones.
+inline std::vector<std::pair<std::string, SyntheticPair>> DegenerateMotionCases(
+    const StereoCamera& cam, const Eigen::Isometry3d& T, std::mt19937* rng) {
+  std::vector<std::pair<std::string, SyntheticPair>> cases;
+  cases.emplace_back("2 points", MakePair(cam, T, RandomPointsInView(cam, 2, 5, 10, rng),
+                                          NoiseModel(), rng));
+  std::vector<Eigen::Vector3d> line;
+  for (int i = 0; i < 10; ++i) line.emplace_back(-1.0 + 0.2 * i, 0.5, 8.0 + 0.5 * i);
+  cases.emplace_back("collinear", MakePair(cam, T, line, NoiseModel(), rng));
+  Eigen::Isometry3d forward = Eigen::Isometry3d::Identity();
+  forward.translation() = Eigen::Vector3d(0, 0, 1);
+  cases.emplace_back("1 km", MakePair(cam, forward, RandomPointsInView(cam, 100, 990, 1010, rng),
+                                      NoiseModel{PixelNoise::kGaussian, 0.5}, rng,
+                                      /*require_in_image=*/false));
+  SyntheticPair nan_cov = MakePair(cam, T, RandomPointsInView(cam, 20, 5, 10, rng), NoiseModel(), rng);
+  nan_cov.curr[2].covariance(2, 2) = std::numeric_limits<double>::quiet_NaN();
+  cases.emplace_back("NaN covariance", nan_cov);
+  SyntheticPair nan_point = MakePair(cam, T, RandomPointsInView(cam, 20, 5, 10, rng), NoiseModel(), rng);
+  nan_point.curr[2].p_cam.y() = std::numeric_limits<double>::quiet_NaN();
+  cases.emplace_back("NaN point", nan_point);
+  return cases;
 }
 
 }  // namespace testing
