@@ -203,7 +203,7 @@ Status LmCloudSolver::DoSolve(const MotionProblem& problem, MotionEstimate* out)
         const double k = z * z / (cam.fx * cam.baseline);
         return k * k * var_d;
       };
-      const double e2 = eps2(fp) + eps2(fc);
+      const double ep2 = eps2(fp), ec2 = eps2(fc), e2 = ep2 + ec2;
       if (!(e2 > 0.0) || !std::isfinite(e2)) {
         return fail("non-positive expected error at correspondence " +
                     std::to_string(pairs.index[i]));
@@ -216,17 +216,17 @@ Status LmCloudSolver::DoSolve(const MotionProblem& problem, MotionEstimate* out)
         // Z / f across it: Sigma = s_lat^2 (I - d d^T) + s_ray^2 d d^T per
         // point; the residual is whitened by (Sigma_prev + Sigma_curr)^-1/2
         // (the small inter-frame rotation between them is ignored).
-        auto ray_cov = [&](const StereoFeature& f) {
+        auto ray_cov = [&](const StereoFeature& f, double f_eps2) {
           const Eigen::Vector3d& X = f.p_cam;
           const double z = X.z(), n = X.norm();
           const Eigen::Vector3d d = X / n;
           const double var_px = 0.25 * (f.left.covariance.trace() + f.right.covariance.trace());
           const double lat2 = var_px * (z / cam.fx) * (z / cam.fx);
-          const double ray2 = eps2(f) * (n / z) * (n / z);
+          const double ray2 = f_eps2 * (n / z) * (n / z);
           return Eigen::Matrix3d(lat2 * (Eigen::Matrix3d::Identity() - d * d.transpose()) +
                                  ray2 * d * d.transpose());
         };
-        const Eigen::Matrix3d S = ray_cov(fp) + ray_cov(fc);
+        const Eigen::Matrix3d S = ray_cov(fp, ep2) + ray_cov(fc, ec2);
         Eigen::LLT<Eigen::Matrix3d> llt(S);
         if (!S.allFinite() || llt.info() != Eigen::Success) {
           return fail("3-D covariance not positive definite at correspondence " +
@@ -235,7 +235,7 @@ Status LmCloudSolver::DoSolve(const MotionProblem& problem, MotionEstimate* out)
         const Eigen::Matrix3d L = llt.matrixL();
         q.whiten3 = L.triangularView<Eigen::Lower>().solve(Eigen::Matrix3d::Identity());
         const double rel = options_.max_relative_depth_error;
-        if (std::sqrt(eps2(fp)) <= rel * fp.p_cam.z() && std::sqrt(eps2(fc)) <= rel * fc.p_cam.z()) {
+        if (std::sqrt(ep2) <= rel * fp.p_cam.z() && std::sqrt(ec2) <= rel * fc.p_cam.z()) {
           ++ranged;
         }
       }

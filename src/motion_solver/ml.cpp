@@ -284,12 +284,22 @@ double CostReproj(const StereoCamera& cam, const std::vector<ReprojPoint>& pts,
 // catastrophically for far points (hxx is nearly singular in depth), which
 // made S indefinite: "singular reduced normal matrix" and Gauss-Newton steps
 // that do not descend (seen on KITTI).
+// Also returns the point's blocks for the back-substitution: hmx = d²/dm dX,
+// hxx^-1 and the point gradient g_x.
 template <int K>
 void AccumulateReducedPoint(const ReprojPoint& pt, const Matrix43d& Jp_x, const Matrix43d& Jc_x,
                             const Eigen::Matrix<double, 4, K>& Jp_m,
                             const Eigen::Matrix<double, 4, K>& Jc_m, const Vector4d& rp,
                             const Vector4d& rc, Eigen::Matrix<double, K, K>* S,
-                            Eigen::Matrix<double, K, 1>* b) {
+                            Eigen::Matrix<double, K, 1>* b, Eigen::Matrix<double, K, 3>* hmx,
+                            Eigen::Matrix3d* hxx_inv, Eigen::Vector3d* g_x) {
+  const Eigen::Matrix<double, K, 4> JcW = Jc_m.transpose() * pt.W_curr;
+  const Eigen::Matrix<double, K, 4> JpW = Jp_m.transpose() * pt.W_prev;
+  *hmx = JcW * Jc_x + JpW * Jp_x;
+  const Eigen::Matrix3d hxx =
+      Jp_x.transpose() * pt.W_prev * Jp_x + Jc_x.transpose() * pt.W_curr * Jc_x;
+  *g_x = Jp_x.transpose() * pt.W_prev * rp + Jc_x.transpose() * pt.W_curr * rc;
+  *hxx_inv = hxx.inverse();
   Eigen::Matrix<double, 8, 3> A;
   Eigen::Matrix<double, 8, K> B;
   Eigen::Matrix<double, 8, 1> r;
@@ -332,17 +342,8 @@ void ReprojNormal(const StereoCamera& cam, const std::vector<ReprojPoint>& pts,
     dY_dm.rightCols<3>().setIdentity();
     const Matrix46d Jc_m = Jy * dY_dm;
     const Matrix43d Jc_x = Jy * R;
-    const Eigen::Matrix<double, 6, 4> JmW = Jc_m.transpose() * pts[i].W_curr;
-    const Eigen::Matrix<double, 6, 3> hmx = JmW * Jc_x;
-    const Eigen::Matrix3d hxx = Jp_x.transpose() * pts[i].W_prev * Jp_x +
-                                Jc_x.transpose() * pts[i].W_curr * Jc_x;
-    const Eigen::Vector3d g_x =
-        Jp_x.transpose() * pts[i].W_prev * rp + Jc_x.transpose() * pts[i].W_curr * rc;
-    const Eigen::Matrix3d hxx_inv = hxx.inverse();
-    AccumulateReducedPoint<6>(pts[i], Jp_x, Jc_x, Matrix46d::Zero(), Jc_m, rp, rc, S, b);
-    (*Hmx)[i] = hmx;
-    (*Hxx_inv)[i] = hxx_inv;
-    (*gx)[i] = g_x;
+    AccumulateReducedPoint<6>(pts[i], Jp_x, Jc_x, Matrix46d::Zero(), Jc_m, rp, rc, S, b,
+                              &(*Hmx)[i], &(*Hxx_inv)[i], &(*gx)[i]);
   }
 }
 
@@ -465,18 +466,8 @@ void ReprojNormalOffset(const StereoCamera& cam, const std::vector<ReprojPoint>&
     Jp_m.setZero();
     Jp_m.col(6) = Vector4d(0.0, 0.0, 1.0, 0.0);
     const Matrix43d Jc_x = Jy * R;
-    const Eigen::Matrix<double, 7, 4> JcW = Jc_m.transpose() * pts[i].W_curr;
-    const Eigen::Matrix<double, 7, 4> JpW = Jp_m.transpose() * pts[i].W_prev;
-    const Eigen::Matrix<double, 7, 3> hmx = JcW * Jc_x + JpW * Jp_x;
-    const Eigen::Matrix3d hxx = Jp_x.transpose() * pts[i].W_prev * Jp_x +
-                                Jc_x.transpose() * pts[i].W_curr * Jc_x;
-    const Eigen::Vector3d g_x =
-        Jp_x.transpose() * pts[i].W_prev * rp + Jc_x.transpose() * pts[i].W_curr * rc;
-    const Eigen::Matrix3d hxx_inv = hxx.inverse();
-    AccumulateReducedPoint<7>(pts[i], Jp_x, Jc_x, Jp_m, Jc_m, rp, rc, S, b);
-    (*Hmx)[i] = hmx;
-    (*Hxx_inv)[i] = hxx_inv;
-    (*gx)[i] = g_x;
+    AccumulateReducedPoint<7>(pts[i], Jp_x, Jc_x, Jp_m, Jc_m, rp, rc, S, b, &(*Hmx)[i],
+                              &(*Hxx_inv)[i], &(*gx)[i]);
   }
 }
 

@@ -271,10 +271,12 @@ void Pipeline::Impl::FrontEnd(PipelineHead& h, const TrackingInput& tin, MotionR
       h.matches.push_back({tout.matches[static_cast<std::size_t>(s.left_index)].prev,
                            static_cast<int>(curr.stereo.size())});
       curr.stereo.push_back(s);
-      // Indexed like curr.stereo; NaN = not a tracked feature.
-      h.track_covariance.resize(curr.stereo.size(),
-                                Eigen::Matrix2d::Constant(std::numeric_limits<double>::quiet_NaN()));
-      h.track_covariance.back() = f.covariance;
+      if (options.add_tracking_covariance) {
+        // Indexed like curr.stereo; NaN = not a tracked feature.
+        h.track_covariance.resize(curr.stereo.size(),
+                                  Eigen::Matrix2d::Constant(std::numeric_limits<double>::quiet_NaN()));
+        h.track_covariance.back() = f.covariance;
+      }
     }
     curr.left_features = tracked;
   }
