@@ -41,8 +41,10 @@ stereo_matcher:
   options: { max_dy: 15, min_depth: 1.0, max_depth: 100.0, epipolar_threshold: 2.0 }
 tracker:
   # Johansson 3.6 four-image BRIEF matching; box centred on the constant-velocity
-  # prediction (use_prediction default).
+  # prediction (use_prediction default); the box grows to 1 sigma of the
+  # predicted pixel when that exceeds 50 px (issue 12 acquisition).
   name: brief_temporal
+  options: { box_sigma_multiplier: 1.0 }
 outlier_rejectors:
   # Johansson 3.7.2 RANSAC-F over the four image pairs, then JPL rigidity test #1
   # (Doc 6.5 p.24) on the 3-D points (F cannot see mismatches along epipolar lines).

@@ -21,7 +21,10 @@ stereo_matcher:
   name: brief_stereo
   options: { max_dy: 15, min_depth: 1.0, max_depth: 100.0, epipolar_threshold: 2.0 }
 tracker:
+  # The box grows with the prediction's uncertainty (issue 12, not in the
+  # thesis): at least the thesis' 50 px, 1 sigma of the predicted pixel.
   name: brief_temporal
+  options: { box_sigma_multiplier: 1.0 }
 outlier_rejectors:
   - { name: ransac_f }
 motion_solvers:

@@ -59,6 +59,26 @@ struct PipelineOptions {
   /// at 2 DN noise, but kitti-06 0.94 -> 1.01 % and the kitti-raw endpoint
   /// 0.57 -> 0.95 % away from best.yaml's; so off by default.
   bool add_tracking_covariance = false;
+  /// Acquisition without a trusted prediction (issue 12): when the primary
+  /// hypothesis (prior, else constant velocity) tracks fewer than
+  /// acquire_ratio times the last good frame's pre-fit inliers, or the last
+  /// frame failed, the alternates are tried too (the rotation of the global
+  /// image motion, zero motion, the last motion with doubled spread) and the
+  /// one with the most pre-fit inliers wins; a failed frame is re-detected
+  /// from scratch; and a motion farther than hypothesis_gate (squared
+  /// Mahalanobis distance, 6 dof) from every hypothesis with fewer than
+  /// weak_support_inliers inliers fails. false: the pre-issue-12 behaviour.
+  bool acquisition = true;
+  double acquire_ratio = 0.5;      ///< [0, 1]
+  double hypothesis_gate = 22.46;  ///< chi^2_6 at 0.999, > 0
+  int weak_support_inliers = 20;   ///< >= 0
+  /// After the fit, when the median distance between where the tracked
+  /// hypothesis and the fitted motion put the inlier points exceeds
+  /// retrack_gap_px, track again around the fitted motion (tight spread)
+  /// and keep it if the refit has at least as many inliers; at most
+  /// max_retracks times (0 disables).
+  double retrack_gap_px = 5.0;     ///< > 0
+  int max_retracks = 2;            ///< [0, 5]
 
   template <class V>
   void ForEachField(V& v) {
@@ -69,6 +89,12 @@ struct PipelineOptions {
     v("model_refinement", model_refinement);
     v("max_track_age", max_track_age);
     v("add_tracking_covariance", add_tracking_covariance);
+    v("acquisition", acquisition);
+    v("acquire_ratio", acquire_ratio);
+    v("hypothesis_gate", hypothesis_gate);
+    v("weak_support_inliers", weak_support_inliers);
+    v("retrack_gap_px", retrack_gap_px);
+    v("max_retracks", max_retracks);
   }
   Status Validate() const;
 };

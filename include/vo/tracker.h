@@ -31,7 +31,10 @@ struct TrackingInput {
   /// Predicted motion and its covariance (same convention as MotionResult).
   Eigen::Isometry3d T_prev_curr_predicted = Eigen::Isometry3d::Identity();
   Matrix6d prediction_covariance = Matrix6d::Identity();
-  std::string prediction_source;  ///< "prior", "constant_velocity", "identity"
+  PredictionSource prediction_source = PredictionSource::kZeroMotion;
+  /// True when the prediction's rotation came from a rotation-only prior
+  /// (gyro) while its translation came from `prediction_source`.
+  bool prior_rotation = false;
 };
 
 struct TrackingOutput {

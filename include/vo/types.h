@@ -81,6 +81,17 @@ struct MotionPrior {
   bool rotation_only = false;  ///< true when only the rotation is known (gyro)
 };
 
+/// Where a motion hypothesis (the guess that places tracking windows and
+/// boxes) comes from (Doc 6.5 p.5, p.20-21; issue 12 acquisition).
+enum class PredictionSource {
+  kPrior,             ///< the frame's external prior (wheel odometry, IMU)
+  kConstantVelocity,  ///< the last successful motion
+  kImageMotion,       ///< rotation from the global image shift at a coarse scale
+  kZeroMotion,        ///< no motion (standing still, or nothing better known)
+};
+/// "prior", "constant_velocity", "image_motion", "zero_motion".
+const char* PredictionSourceName(PredictionSource source);
+
 /// One synchronised, rectified stereo pair: the pipeline's input.
 struct StereoFrame {
   std::int64_t index = 0;      ///< frame number in the sequence
@@ -115,6 +126,12 @@ struct MotionResult {
   int num_features = 0;    ///< stereo features in the current frame
   int num_matches = 0;     ///< temporal matches before outlier rejection
   int num_inliers = 0;     ///< matches used in the final fit
+  /// Acquisition (issue 12): the motion hypothesis whose tracking won (most
+  /// inliers after the pre-fit rejectors), how many were tried, and the
+  /// winner's inlier count before the fit. Unset on a first frame.
+  PredictionSource prediction = PredictionSource::kZeroMotion;
+  int hypotheses_tried = 0;
+  int prediction_inliers = 0;
   double total_ms = 0.0;
   std::vector<StageSummary> stages;
 };

@@ -173,7 +173,9 @@ std::string Num(double v) {
 }  // namespace
 
 Status FrameStatsWriter::WriteHeader() {
-  std::string h = "frame,success,failure_reason,fallback,features,matches,inliers";
+  std::string h =
+      "frame,success,failure_reason,fallback,features,matches,inliers,prediction,hypotheses,"
+      "prediction_inliers";
   for (const auto& s : stages_) {
     h += "," + CsvQuote(s + "_ms") + "," + CsvQuote(s + "_in") + "," + CsvQuote(s + "_out");
   }
@@ -215,7 +217,9 @@ Status FrameStatsWriter::Append(const MotionResult& r) {
   std::string row = std::to_string(r.frame_index) + "," + (r.success ? "1" : "0") + "," +
                     CsvQuote(r.failure_reason) + "," + CsvQuote(r.fallback) + "," +
                     std::to_string(r.num_features) + "," + std::to_string(r.num_matches) + "," +
-                    std::to_string(r.num_inliers);
+                    std::to_string(r.num_inliers) + "," +
+                    (r.hypotheses_tried > 0 ? PredictionSourceName(r.prediction) : "") + "," +
+                    std::to_string(r.hypotheses_tried) + "," + std::to_string(r.prediction_inliers);
   for (std::size_t k = 0; k < stages_.size(); ++k) {
     row += seen[k] ? "," + Num(ms[k]) + "," + std::to_string(in[k]) + "," + std::to_string(out[k])
                    : std::string(",,,");

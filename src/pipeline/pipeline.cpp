@@ -7,6 +7,11 @@
 #include <unordered_map>
 #include <utility>
 
+#include "pipeline/fit_loop.h"
+#include "pipeline/front_end.h"
+#include "pipeline/image_motion.h"
+#include "pipeline/motion_predictor.h"
+#include "pipeline/stage_call.h"
 #include "vo/geometry/so3.h"
 #include "vo/plugin.h"
 #include "vo/registry.h"
@@ -21,16 +26,15 @@ Status PipelineOptions::Validate() const {
   VO_VALIDATE(prediction == "constant_velocity" || prediction == "identity", "prediction",
               prediction);
   VO_VALIDATE(max_track_age >= 0, "max_track_age", max_track_age);
+  VO_VALIDATE(acquire_ratio >= 0.0 && acquire_ratio <= 1.0, "acquire_ratio", acquire_ratio);
+  VO_VALIDATE(hypothesis_gate > 0.0, "hypothesis_gate", hypothesis_gate);
+  VO_VALIDATE(weak_support_inliers >= 0, "weak_support_inliers", weak_support_inliers);
+  VO_VALIDATE(retrack_gap_px > 0.0, "retrack_gap_px", retrack_gap_px);
+  VO_VALIDATE(max_retracks >= 0 && max_retracks <= 5, "max_retracks", max_retracks);
   return OkStatus();
 }
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double MsSince(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
 
 // A stage name and options node as written in a config.
 struct StageSpec {
@@ -92,334 +96,343 @@ struct CameraOptions {
 // ---------------------------------------------------------------------------
 // Pipeline::Impl
 
-namespace {
-
-/// Adjoint of X = (R, t) for the [rotation; translation] ordering:
-/// X Exp(xi) X^-1 = Exp(Ad_X xi).
-Matrix6d Adjoint(const Eigen::Isometry3d& X) {
-  Matrix6d A = Matrix6d::Zero();
-  A.topLeftCorner<3, 3>() = X.linear();
-  A.bottomRightCorner<3, 3>() = X.linear();
-  A.bottomLeftCorner<3, 3>() = Skew(X.translation()) * X.linear();
-  return A;
-}
-
-}  // namespace
-
-/// One stereo head: its camera, its pose in the reference head's camera frame,
-/// its own front-end stages and frame states. PipelineHead 0 is the reference.
-struct PipelineHead {
-  StereoCamera camera;
-  Eigen::Isometry3d T_ref_head = Eigen::Isometry3d::Identity();
-  std::unique_ptr<Detector> detector;
-  std::unique_ptr<StereoMatcher> matcher;
-  std::unique_ptr<Tracker> tracker;
-  std::vector<std::unique_ptr<OutlierRejector>> rejectors;
-  int pyramid_levels = 1;
-  FrameState prev;
-  FrameState curr;
-  // Per-frame correspondences (in this head's camera frame).
-  std::vector<TemporalMatch> matches;
-  std::vector<StereoFeature> P, Q;
-  std::vector<std::uint8_t> inlier;
-  /// Covariance of each tracked position (kTrackIntoLeft), indexed like
-  /// curr.stereo; NaN for features not tracked this frame.
-  std::vector<Eigen::Matrix2d> track_covariance;
-  std::string tag;  ///< "" for head 0, "[k]" for head k (stage summaries)
-};
-
 struct Pipeline::Impl {
   PipelineOptions options;
-  std::vector<PipelineHead> heads;
+  std::vector<internal::HeadFrontEnd> heads;
   std::vector<std::unique_ptr<MotionSolver>> solvers;
   std::vector<std::string> plugins;
+  internal::MotionPredictor predictor;
+  internal::ImageMotionEstimator image_motion;
 
   bool has_prev = false;
   Eigen::Isometry3d T_world_curr = Eigen::Isometry3d::Identity();
-  Eigen::Isometry3d last_motion = Eigen::Isometry3d::Identity();
-  bool has_last_motion = false;
-  std::int64_t next_track_id = 0;
+
+  // Per-frame working state (members so their buffers are reused).
+  struct FrameWork {
+    std::vector<internal::MotionHypothesis> hypotheses;  ///< tried, in order
+    std::vector<internal::TrackAttempt> best, trial;     ///< per head
+    int best_inliers = -1;
+    bool have_shift = false;
+    internal::ImageShift shift;
+    std::vector<StereoFeature> P, Q;
+    std::vector<std::uint8_t> inlier;
+    std::vector<std::size_t> head_offset;
+    MotionEstimate estimate;
+    PredictionSource tracked_source = PredictionSource::kZeroMotion;  ///< winner
+    bool retracked = false;  ///< the best attempt tracked around a fitted motion
+    Eigen::Isometry3d tracked_motion = Eigen::Isometry3d::Identity();
+  } w;
 
   StatusOr<MotionResult> Process(const std::vector<StereoFrame>& frames);
-  void DetectAndMatch(PipelineHead& h, const std::vector<Feature2D>& retained, MotionResult* result);
-  void FrontEnd(PipelineHead& h, const TrackingInput& tin, MotionResult* result, std::string* failure);
-  void SolveChain(const std::vector<StereoFeature>& P, const std::vector<StereoFeature>& Q,
-                  const std::vector<std::uint8_t>& inlier, const MotionPrior& prior,
-                  MotionEstimate* final_estimate, std::string* failure, MotionResult* result);
-  void RefineModel(PipelineHead& h, const std::vector<std::uint8_t>& inlier,
-                   const MotionEstimate& motion);
+  std::string FrozenCamera(const std::vector<StereoFrame>& frames) const;
+  MotionResult Bootstrap(internal::Clock::time_point t_frame);
+  const internal::ImageShift& Shift();
+  int AttemptAll(const internal::MotionHypothesis& h, std::vector<internal::TrackAttempt>* attempts);
+  Status Acquire(const MotionPrior& prior, MotionResult* result);
+  void Fuse(const std::vector<internal::TrackAttempt>& attempts);
+  Status Fit(const MotionPrior& prior, std::vector<StageSummary>* summaries);
+  double PredictionGapPx() const;
+  bool Retrack(const MotionPrior& prior, MotionResult* result);
+  Status CommitAll(MotionResult* result);
+  Status CheckPlausible(int inliers);
+  void RefineModels();
+  void Integrate(MotionResult* result, internal::Clock::time_point t_frame);
   void Reset() {
-    for (PipelineHead& h : heads) {
-      h.prev = FrameState();
-      h.curr = FrameState();
-      h.detector->Reset();
-      h.matcher->Reset();
-      h.tracker->Reset();
-      for (auto& r : h.rejectors) r->Reset();
-    }
+    for (internal::HeadFrontEnd& h : heads) h.Reset();
     has_prev = false;
     T_world_curr.setIdentity();
-    last_motion.setIdentity();
-    has_last_motion = false;
-    next_track_id = 0;
+    predictor.Reset();
     for (auto& s : solvers) s->Reset();
   }
 };
 
 namespace {
 
-void AddSummary(MotionResult* result, const Stage& stage, const char* kind, const std::string& tag,
-                double ms, int in, int out, const Status& status) {
-  StageSummary s;
-  s.stage = std::string(kind) + tag;
-  s.name = stage.name();
-  s.ms = ms;
-  s.input_count = in;
-  s.output_count = out;
-  if (!status.ok()) s.message = status.message();
-  result->stages.push_back(std::move(s));
-}
-
 int CountInliers(const std::vector<std::uint8_t>& inlier) {
   return static_cast<int>(std::count(inlier.begin(), inlier.end(), 1));
 }
 
+// A head's failure names the head ("[k]") after the reason.
+Status Tagged(const Status& st, const std::string& tag) {
+  if (st.ok() || tag.empty()) return st;
+  return Status(st.code(), st.message() + tag);
+}
+
+void Append(std::vector<StageSummary>* to, std::vector<StageSummary>* from) {
+  for (StageSummary& s : *from) to->push_back(std::move(s));
+  from->clear();
+}
+
 }  // namespace
 
-void Pipeline::Impl::DetectAndMatch(PipelineHead& h, const std::vector<Feature2D>& retained,
-                                    MotionResult* result) {
-  // Step 1-2: detect new features in the left image, skipping retained ones
-  // (Doc 6.5 p.9), then stereo-match them (Doc 6.5 p.10-18 / Johansson 3.6).
-  FrameState& curr = h.curr;
-  FeatureSet fresh;
-  auto t0 = Clock::now();
-  Status st = h.detector->Detect(curr.left_pyramid, ImageSide::kLeft, retained, &fresh);
-  if (h.matcher->NeedsRightFeatures() && st.ok()) {
-    st = h.detector->Detect(curr.right_pyramid, ImageSide::kRight, {}, &curr.right_features);
+std::string Pipeline::Impl::FrozenCamera(const std::vector<StereoFrame>& frames) const {
+  // A camera that repeats its previous image while its partner's image
+  // changed is frozen: its stereo geometry is wrong, so the frame fails and
+  // the head restarts from the next frame (a fully repeated pair is a
+  // duplicated frame, which is fine: it measures zero motion).
+  if (!has_prev) return "";
+  for (std::size_t k = 0; k < heads.size(); ++k) {
+    const internal::HeadFrontEnd& h = heads[k];
+    if (h.prev.left_pyramid.empty() || h.prev.right_pyramid.empty()) continue;
+    const bool same_left = cv::norm(frames[k].left, h.prev.left(), cv::NORM_INF) == 0.0;
+    const bool same_right = cv::norm(frames[k].right, h.prev.right(), cv::NORM_INF) == 0.0;
+    if (same_left != same_right) {
+      return std::string(same_left ? "left" : "right") +
+             " image identical to the previous frame's while the other changed (camera "
+             "frozen?)" + h.tag;
+    }
   }
-  AddSummary(result, *h.detector, Detector::kStageKind, h.tag, MsSince(t0),
-             static_cast<int>(retained.size()),
-             static_cast<int>(fresh.size() + curr.right_features.size()), st);
-  if (!st.ok()) return;
-  for (Feature2D& f : fresh.features) {
-    f.track_id = next_track_id++;
-    f.age = 0;
-  }
-  std::vector<StereoFeature> matched;
-  t0 = Clock::now();
-  st = h.matcher->Match(curr, h.camera, fresh, &matched);
-  AddSummary(result, *h.matcher, StereoMatcher::kStageKind, h.tag, MsSince(t0),
-             static_cast<int>(fresh.size()), static_cast<int>(matched.size()), st);
-  if (!st.ok()) return;
-  const int offset = static_cast<int>(curr.left_features.size());
-  const bool keep_descriptors = curr.left_features.features.empty() && !fresh.descriptors.empty();
-  for (StereoFeature& s : matched) {
-    if (s.left_index < 0 || s.left_index >= static_cast<int>(fresh.size())) continue;
-    const Feature2D& f = fresh.features[static_cast<std::size_t>(s.left_index)];
-    s.track_id = f.track_id;
-    s.left.track_id = f.track_id;
-    s.left.age = 0;
-    s.left_index += offset;
-    curr.stereo.push_back(s);
-  }
-  for (const Feature2D& f : fresh.features) curr.left_features.features.push_back(f);
-  if (keep_descriptors) {
-    curr.left_features.descriptors = fresh.descriptors;
-  } else {
-    // Tracked features carry no descriptors: rows could not stay aligned.
-    curr.left_features.descriptors.release();
-  }
+  return "";
 }
 
-void Pipeline::Impl::FrontEnd(PipelineHead& h, const TrackingInput& tin, MotionResult* result,
-                              std::string* failure) {
-  FrameState& prev = h.prev;
-  FrameState& curr = h.curr;
-  h.matches.clear();
-  h.track_covariance.clear();
-  TrackingOutput tout;
-  if (h.tracker->mode() == TrackerMode::kTrackIntoLeft) {
-    // Step 3 of Doc 6.5: track into the new left image, re-match stereo.
-    auto t0 = Clock::now();
-    Status st = h.tracker->Track(tin, &tout);
-    AddSummary(result, *h.tracker, Tracker::kStageKind, h.tag, MsSince(t0),
-               static_cast<int>(prev.stereo.size()), static_cast<int>(tout.matches.size()), st);
-    if (!st.ok()) *failure = "tracker " + h.tracker->name() + ": " + st.message();
-    FeatureSet tracked;
-    for (std::size_t i = 0; st.ok() && i < tout.matches.size(); ++i) {
-      const StereoFeature& p = prev.stereo[static_cast<std::size_t>(tout.matches[i].prev)];
-      Feature2D f = tout.curr_left[i];
-      f.track_id = p.track_id;
-      f.age = p.left.age + 1;
-      tracked.features.push_back(f);
+MotionResult Pipeline::Impl::Bootstrap(internal::Clock::time_point t_frame) {
+  MotionResult result;
+  for (internal::HeadFrontEnd& h : heads) {
+    (void)h.Bootstrap(&result.stages);  // a failed stage leaves no features: reported next frame
+    result.num_features += static_cast<int>(h.curr.stereo.size());
+    h.EndFrame();
+  }
+  result.success = true;
+  result.covariance.setZero();
+  result.covariance_valid = true;
+  result.T_world_curr = T_world_curr;
+  result.total_ms = internal::MsSince(t_frame);
+  has_prev = true;
+  return result;
+}
+
+const internal::ImageShift& Pipeline::Impl::Shift() {
+  if (!w.have_shift) {
+    const internal::HeadFrontEnd& h0 = heads.front();
+    w.shift = image_motion.Estimate(h0.prev.left(), h0.curr.left());
+    w.have_shift = true;
+  }
+  return w.shift;
+}
+
+int Pipeline::Impl::AttemptAll(const internal::MotionHypothesis& hyp,
+                               std::vector<internal::TrackAttempt>* attempts) {
+  // The hypothesis is a motion of the reference head; each head tracks under
+  // it mapped into its own frame with the adjoint of T_ref_head.
+  attempts->resize(heads.size());
+  int inliers = 0;
+  for (std::size_t k = 0; k < heads.size(); ++k) {
+    internal::HeadFrontEnd& h = heads[k];
+    TrackingInput in;
+    in.prev = &h.prev;
+    in.curr = &h.curr;
+    in.camera = &h.camera;
+    in.prediction_source = hyp.source;
+    in.prior_rotation = hyp.prior_rotation;
+    const Eigen::Isometry3d T_head_ref = h.T_ref_head.inverse();
+    in.T_prev_curr_predicted = T_head_ref * hyp.T_prev_curr * h.T_ref_head;
+    const Matrix6d A = Adjoint(T_head_ref);
+    in.prediction_covariance = A * hyp.covariance * A.transpose();
+    internal::TrackAttempt& a = (*attempts)[k];
+    h.Attempt(in, options, &a);
+    if (!a.status.ok()) return -1;
+    inliers += a.c.NumInliers();
+  }
+  return inliers;
+}
+
+Status Pipeline::Impl::Acquire(const MotionPrior& prior, MotionResult* result) {
+  // Issue 12: the primary hypothesis first; when its tracking is weak (or
+  // there is none), the alternates; the most pre-fit inliers win.
+  for (internal::HeadFrontEnd& h : heads) {
+    VO_RETURN_IF_ERROR(Tagged(h.PrepareCurrent(&result->stages), h.tag));
+  }
+  auto try_one = [&](const internal::MotionHypothesis& hyp) -> Status {
+    w.hypotheses.push_back(hyp);
+    const int n = AttemptAll(hyp, &w.trial);
+    for (auto& a : w.trial) Append(&result->stages, &a.summaries);
+    for (std::size_t k = 0; n < 0 && k < w.trial.size(); ++k) {
+      VO_RETURN_IF_ERROR(Tagged(w.trial[k].status, heads[k].tag));
     }
-    std::vector<StereoFeature> stereo;
-    if (st.ok()) {
-      t0 = Clock::now();
-      st = h.matcher->Match(curr, h.camera, tracked, &stereo);
-      AddSummary(result, *h.matcher, StereoMatcher::kStageKind, h.tag, MsSince(t0),
-                 static_cast<int>(tracked.size()), static_cast<int>(stereo.size()), st);
-      if (!st.ok()) *failure = "stereo_matcher " + h.matcher->name() + ": " + st.message();
+    if (n > w.best_inliers) {
+      w.best_inliers = n;
+      std::swap(w.best, w.trial);
+      result->prediction = hyp.source;
+      w.tracked_source = hyp.source;
     }
-    for (StereoFeature& s : stereo) {
-      if (s.left_index < 0 || s.left_index >= static_cast<int>(tracked.size())) continue;
-      const Feature2D& f = tracked.features[static_cast<std::size_t>(s.left_index)];
-      if (options.max_track_age > 0 && f.age > options.max_track_age) continue;
-      s.track_id = f.track_id;
-      s.left.track_id = f.track_id;
-      s.left.age = f.age;
-      h.matches.push_back({tout.matches[static_cast<std::size_t>(s.left_index)].prev,
-                           static_cast<int>(curr.stereo.size())});
-      curr.stereo.push_back(s);
-      if (options.add_tracking_covariance) {
-        // Indexed like curr.stereo; NaN = not a tracked feature.
-        h.track_covariance.resize(curr.stereo.size(),
-                                  Eigen::Matrix2d::Constant(std::numeric_limits<double>::quiet_NaN()));
-        h.track_covariance.back() = f.covariance;
+    return OkStatus();
+  };
+  internal::MotionHypothesis primary;
+  if (predictor.Primary(prior, &primary)) VO_RETURN_IF_ERROR(try_one(primary));
+  if (w.best_inliers < 0 || !predictor.Accept(w.best_inliers)) {
+    const std::vector<internal::MotionHypothesis> alternates =
+        predictor.Alternates(Shift(), heads.front().camera, w.hypotheses);
+    for (const internal::MotionHypothesis& alt : alternates) VO_RETURN_IF_ERROR(try_one(alt));
+  }
+  result->hypotheses_tried = static_cast<int>(w.hypotheses.size());
+  result->prediction_inliers = std::max(0, w.best_inliers);
+  return OkStatus();
+}
+
+void Pipeline::Impl::Fuse(const std::vector<internal::TrackAttempt>& attempts) {
+  // One fit over all heads' points in the reference head's frame
+  // (MotionEstimationFusion, Doc 6.5 p.29).
+  w.P.clear();
+  w.Q.clear();
+  w.inlier.clear();
+  w.head_offset.clear();
+  for (std::size_t k = 0; k < heads.size() && k < attempts.size(); ++k) {
+    const internal::HeadFrontEnd& h = heads[k];
+    const internal::Correspondences& c = attempts[k].c;
+    w.head_offset.push_back(w.P.size());
+    const Eigen::Matrix3d R = h.T_ref_head.linear();
+    for (std::size_t i = 0; i < c.P.size(); ++i) {
+      StereoFeature p = c.P[i], q = c.Q[i];
+      if (k > 0) {
+        p.p_cam = h.T_ref_head * p.p_cam;
+        q.p_cam = h.T_ref_head * q.p_cam;
+        p.covariance = R * p.covariance * R.transpose();
+        q.covariance = R * q.covariance * R.transpose();
       }
-    }
-    curr.left_features = tracked;
-  }
-
-  std::vector<Feature2D> retained;
-  for (const StereoFeature& s : curr.stereo) retained.push_back(s.left);
-  DetectAndMatch(h, retained, result);
-
-  if (h.tracker->mode() == TrackerMode::kMatchStereoFeatures) {
-    auto t0 = Clock::now();
-    Status st = h.tracker->Track(tin, &tout);
-    AddSummary(result, *h.tracker, Tracker::kStageKind, h.tag, MsSince(t0),
-               static_cast<int>(prev.stereo.size()), static_cast<int>(tout.matches.size()), st);
-    if (!st.ok()) *failure = "tracker " + h.tracker->name() + ": " + st.message();
-    for (const TemporalMatch& m : tout.matches) {
-      if (m.curr < 0 || m.curr >= static_cast<int>(curr.stereo.size())) continue;
-      const StereoFeature& p = prev.stereo[static_cast<std::size_t>(m.prev)];
-      StereoFeature& q = curr.stereo[static_cast<std::size_t>(m.curr)];
-      const int age = p.left.age + 1;
-      if (options.max_track_age > 0 && age > options.max_track_age) continue;
-      q.track_id = p.track_id;
-      q.left.track_id = p.track_id;
-      q.left.age = age;
-      h.matches.push_back(m);
-    }
-  }
-
-  h.P.clear();
-  h.Q.clear();
-  for (const TemporalMatch& m : h.matches) {
-    h.P.push_back(prev.stereo[static_cast<std::size_t>(m.prev)]);
-    h.Q.push_back(curr.stereo[static_cast<std::size_t>(m.curr)]);
-  }
-  if (options.add_tracking_covariance && h.tracker->mode() == TrackerMode::kTrackIntoLeft) {
-    // The tracked position's own error e_t (tout.curr_left covariance) moves
-    // both current observations together (the right match follows the
-    // content at the tracked left pixel), i.e. the current point sideways by
-    // Z/f e_t; the stereo matcher only knows its disparity error. Added to Q
-    // for this motion only: as next frame's P the point is re-anchored at the
-    // tracked pixel, so curr.stereo keeps the stereo covariance.
-    for (std::size_t k = 0; k < h.matches.size(); ++k) {
-      const std::size_t c = static_cast<std::size_t>(h.matches[k].curr);
-      if (c >= h.track_covariance.size()) continue;
-      const Eigen::Matrix2d& St = h.track_covariance[c];
-      StereoFeature& q = h.Q[k];
-      const double z = q.p_cam.z();
-      if (!St.allFinite() || !(z > 0.0)) continue;
-      Eigen::Matrix<double, 3, 2> J = Eigen::Matrix<double, 3, 2>::Zero();
-      J(0, 0) = z / h.camera.fx;
-      J(1, 1) = z / h.camera.fy;
-      q.covariance += J * St * J.transpose();
-      q.left.covariance += St;
-      q.right.covariance += St;
-    }
-  }
-  h.inlier.assign(h.matches.size(), 1);
-  if (!failure->empty()) return;
-  // Steps 4 (rigidity #1) / RANSAC-F: before the fit, per head, in config order.
-  RejectionInput rin;
-  rin.prev = &h.P;
-  rin.curr = &h.Q;
-  rin.camera = &h.camera;
-  for (auto& r : h.rejectors) {
-    if (r->phase() != RejectorPhase::kBeforeFit) continue;
-    const int before = CountInliers(h.inlier);
-    auto t0 = Clock::now();
-    Status st = r->Reject(rin, &h.inlier);
-    AddSummary(result, *r, OutlierRejector::kStageKind, h.tag, MsSince(t0), before,
-               CountInliers(h.inlier), st);
-    if (!st.ok()) {
-      *failure = "outlier_rejector " + r->name() + ": " + st.message();
-      return;
+      w.P.push_back(p);
+      w.Q.push_back(q);
+      w.inlier.push_back(c.inlier[i]);
     }
   }
 }
 
-void Pipeline::Impl::SolveChain(const std::vector<StereoFeature>& P,
-                                const std::vector<StereoFeature>& Q,
-                                const std::vector<std::uint8_t>& inlier,
-                                const MotionPrior& prior, MotionEstimate* final_estimate,
-                                std::string* failure, MotionResult* result) {
-  MotionEstimate previous;
-  bool have_previous = false;
-  for (auto& solver : solvers) {
-    MotionProblem problem;
-    problem.prev = &P;
-    problem.curr = &Q;
-    problem.inlier = &inlier;
-    problem.camera = &heads.front().camera;
-    problem.initial = have_previous ? &previous : nullptr;
-    problem.prior = &prior;
-    MotionEstimate estimate;
-    auto t0 = Clock::now();
-    Status st = solver->Solve(problem, &estimate);
-    AddSummary(result, *solver, MotionSolver::kStageKind, "", MsSince(t0), CountInliers(inlier),
-               estimate.num_inliers, st);
-    if (!st.ok()) {
-      *failure = "motion_solver " + solver->name() + ": " + st.message();
-      return;
-    }
-    if (!estimate.success) {
-      result->stages.back().message = estimate.failure_reason;
-      *failure = "motion_solver " + solver->name() + ": " + estimate.failure_reason;
-      return;
-    }
-    if (!estimate.T_prev_curr.matrix().allFinite()) {
-      *failure = "motion_solver " + solver->name() + ": non-finite motion";
-      return;
-    }
-    previous = estimate;
-    have_previous = true;
+Status Pipeline::Impl::Fit(const MotionPrior& prior, std::vector<StageSummary>* summaries) {
+  const int n = CountInliers(w.inlier);
+  if (n < options.min_inliers) {
+    return FailedPreconditionError("too few temporal matches (" + std::to_string(n) +
+                                   " < min_inliers " + std::to_string(options.min_inliers) + ")");
   }
-  *final_estimate = previous;
+  internal::FitProblem fp;
+  fp.P = &w.P;
+  fp.Q = &w.Q;
+  fp.inlier = &w.inlier;
+  fp.camera = &heads.front().camera;
+  fp.prior = &prior;
+  // The reference head's kAfterFit rejectors see every head's points.
+  VO_RETURN_IF_ERROR(internal::FitWithRefits(solvers, heads.front().rejectors, options.max_refits,
+                                             fp, &w.estimate, summaries));
+  const int after = CountInliers(w.inlier);
+  if (after < options.min_inliers) {
+    return FailedPreconditionError("too few inliers (" + std::to_string(after) +
+                                   " < min_inliers " + std::to_string(options.min_inliers) + ")");
+  }
+  return OkStatus();
 }
 
-void Pipeline::Impl::RefineModel(PipelineHead& h, const std::vector<std::uint8_t>& inlier,
-                                 const MotionEstimate& motion) {
-  // Step 7 (Doc 6.5 p.30-31): the durable model point P of each track, carried
-  // into the current frame with the estimated motion (its uncertainty added),
-  // is fused with the new observation Q by information weighting.
-  const Eigen::Isometry3d T_curr_prev = motion.T_prev_curr.inverse();
-  const Eigen::Matrix3d R = T_curr_prev.linear();
-  for (std::size_t i = 0; i < h.matches.size(); ++i) {
-    if (!inlier[i]) continue;
-    const StereoFeature& p = h.prev.stereo[static_cast<std::size_t>(h.matches[i].prev)];
-    StereoFeature& q = h.curr.stereo[static_cast<std::size_t>(h.matches[i].curr)];
-    const Eigen::Vector3d pred = T_curr_prev * p.p_cam;
-    Eigen::Matrix3d cov_pred = R * p.covariance * R.transpose();
-    if (motion.covariance_valid) {
-      // p_curr_true ≈ pred + [pred]x dtheta - dt (types.h perturbation).
-      Eigen::Matrix<double, 3, 6> J;
-      J.leftCols<3>() = Skew(pred);
-      J.rightCols<3>() = -Eigen::Matrix3d::Identity();
-      cov_pred += J * motion.covariance * J.transpose();
-    }
-    const Eigen::Matrix3d info_pred = cov_pred.inverse();
-    const Eigen::Matrix3d info_obs = q.covariance.inverse();
-    if (!info_pred.allFinite() || !info_obs.allFinite()) continue;
-    const Eigen::Matrix3d cov = (info_pred + info_obs).inverse();
-    if (!cov.allFinite()) continue;
-    q.p_cam = cov * (info_pred * pred + info_obs * q.p_cam);
-    q.covariance = 0.5 * (cov + cov.transpose());
+double Pipeline::Impl::PredictionGapPx() const {
+  // Median distance (reference-head left pixels) between where the tracked
+  // hypothesis and where the fitted motion put the previous frame's
+  // features: all of them, since a wrong hypothesis tracks only the points
+  // it happens to predict well (the far ones under a wrong translation).
+  if (w.hypotheses.empty()) return 0.0;
+  Eigen::Isometry3d T_hyp = Eigen::Isometry3d::Identity();
+  for (const auto& h : w.hypotheses) {
+    if (h.source == w.tracked_source) T_hyp = h.T_prev_curr;
   }
+  if (w.retracked) T_hyp = w.tracked_motion;
+  const Eigen::Isometry3d A = T_hyp.inverse(), B = w.estimate.T_prev_curr.inverse();
+  const internal::HeadFrontEnd& h0 = heads.front();
+  std::vector<double> gaps;
+  for (const StereoFeature& p : h0.prev.stereo) {
+    const Eigen::Vector3d a = A * p.p_cam, b = B * p.p_cam;
+    if (!(a.z() > 0.1 && b.z() > 0.1)) continue;
+    gaps.push_back((h0.camera.ProjectLeft(a) - h0.camera.ProjectLeft(b)).norm());
+  }
+  if (gaps.empty()) return 0.0;
+  std::nth_element(gaps.begin(), gaps.begin() + static_cast<long>(gaps.size() / 2), gaps.end());
+  return gaps[gaps.size() / 2];
+}
+
+bool Pipeline::Impl::Retrack(const MotionPrior& prior, MotionResult* result) {
+  // After an acquisition the fitted motion is a better prediction than any
+  // hypothesis (a wrong hypothesis finds the far points, which barely move,
+  // and mismatches the near ones): track again around it and keep the
+  // result when it has at least as many inliers after the fit.
+  internal::MotionHypothesis h;
+  h.source = result->prediction;
+  h.T_prev_curr = w.estimate.T_prev_curr;
+  const double st = 0.05 + 0.1 * w.estimate.T_prev_curr.translation().norm();
+  h.covariance.setZero();
+  h.covariance.diagonal() << 1e-4, 1e-4, 1e-4, st * st, st * st, st * st;
+  const int n = AttemptAll(h, &w.trial);
+  std::vector<StageSummary> summaries;
+  for (auto& a : w.trial) Append(&summaries, &a.summaries);
+  if (n < 0) return false;
+  const std::vector<StereoFeature> P0 = w.P, Q0 = w.Q;
+  const std::vector<std::uint8_t> inlier0 = w.inlier;
+  const std::vector<std::size_t> offset0 = w.head_offset;
+  const MotionEstimate estimate0 = w.estimate;
+  Fuse(w.trial);
+  if (Fit(prior, &summaries).ok() &&
+      CountInliers(w.inlier) >= CountInliers(inlier0)) {
+    std::swap(w.best, w.trial);
+    ++result->hypotheses_tried;
+    w.retracked = true;
+    w.tracked_motion = h.T_prev_curr;
+    for (auto& s : summaries) result->stages.push_back(std::move(s));
+    return true;
+  }
+  w.P = P0;
+  w.Q = Q0;
+  w.inlier = inlier0;
+  w.head_offset = offset0;
+  w.estimate = estimate0;
+  return false;
+}
+
+Status Pipeline::Impl::CommitAll(MotionResult* result) {
+  for (std::size_t k = 0; k < heads.size(); ++k) {
+    if (k >= w.best.size() || !w.best[k].status.ok()) continue;
+    VO_RETURN_IF_ERROR(Tagged(heads[k].Commit(&w.best[k], &result->stages), heads[k].tag));
+    result->num_features += static_cast<int>(heads[k].curr.stereo.size());
+    result->num_matches += static_cast<int>(heads[k].correspondences().matches.size());
+  }
+  return OkStatus();
+}
+
+Status Pipeline::Impl::CheckPlausible(int inliers) {
+  // Issue 12, "no confident wrong answer": a motion far from every hypothesis
+  // (beyond hypothesis_gate in squared Mahalanobis distance, the untried
+  // alternates included) that few inliers support is more likely a
+  // consistent set of mismatches than the truth. A well-supported surprise is
+  // accepted.
+  if (!options.acquisition || inliers >= options.weak_support_inliers) return OkStatus();
+  std::vector<internal::MotionHypothesis> all = w.hypotheses;
+  for (const auto& h : predictor.Alternates(Shift(), heads.front().camera, all)) all.push_back(h);
+  const double d2 = internal::MinHypothesisDistance2(all, w.estimate.T_prev_curr,
+                                                     w.estimate.covariance,
+                                                     w.estimate.covariance_valid);
+  if (!(d2 > options.hypothesis_gate)) return OkStatus();
+  char buf[200];
+  std::snprintf(buf, sizeof(buf),
+                "implausible motion: squared distance %.1f > hypothesis_gate %.1f from every "
+                "hypothesis with only %d inliers (< weak_support_inliers %d)",
+                d2, options.hypothesis_gate, inliers, options.weak_support_inliers);
+  return FailedPreconditionError(buf);
+}
+
+void Pipeline::Impl::RefineModels() {
+  for (std::size_t k = 0; k < heads.size(); ++k) {
+    internal::HeadFrontEnd& h = heads[k];
+    MotionEstimate motion_h = w.estimate;
+    const Eigen::Isometry3d T_head_ref = h.T_ref_head.inverse();
+    motion_h.T_prev_curr = T_head_ref * w.estimate.T_prev_curr * h.T_ref_head;
+    const Matrix6d A = Adjoint(T_head_ref);
+    motion_h.covariance = A * w.estimate.covariance * A.transpose();
+    const auto first = w.inlier.begin() + static_cast<long>(w.head_offset[k]);
+    const std::vector<std::uint8_t> head_inlier(
+        first, first + static_cast<long>(h.correspondences().matches.size()));
+    h.RefineModel(head_inlier, motion_h);
+  }
+}
+
+void Pipeline::Impl::Integrate(MotionResult* result, internal::Clock::time_point t_frame) {
+  T_world_curr = T_world_curr * result->T_prev_curr;
+  // Keep the rotation exactly orthonormal over long runs.
+  T_world_curr.linear() = NearestRotation(T_world_curr.linear());
+  result->T_world_curr = T_world_curr;
+  result->total_ms = internal::MsSince(t_frame);
+  for (internal::HeadFrontEnd& h : heads) h.EndFrame();
 }
 
 StatusOr<MotionResult> Pipeline::Impl::Process(const std::vector<StereoFrame>& frames) {
@@ -435,206 +448,65 @@ StatusOr<MotionResult> Pipeline::Impl::Process(const std::vector<StereoFrame>& f
                            .WithContext(what));
   }
   const StereoFrame& frame = frames.front();
-  const auto t_frame = Clock::now();
+  const auto t_frame = internal::Clock::now();
+  const std::string frozen = FrozenCamera(frames);
+  for (std::size_t k = 0; k < heads.size(); ++k) heads[k].BeginFrame(frames[k]);
+  if (!has_prev) {
+    MotionResult first = Bootstrap(t_frame);
+    first.frame_index = frame.index;
+    return first;
+  }
+
+  // predict + track (Acquire) -> fuse -> fit [-> retrack] -> commit -> check -> integrate.
   MotionResult result;
   result.frame_index = frame.index;
-  // A camera that repeats its previous image while its partner's image
-  // changed is frozen: its stereo geometry is wrong, so the frame fails and
-  // the head restarts from the next frame (a fully repeated pair is a
-  // duplicated frame, which is fine: it measures zero motion).
-  std::string frozen;
-  for (std::size_t k = 0; k < heads.size(); ++k) {
-    PipelineHead& h = heads[k];
-    if (has_prev && frozen.empty() && !h.prev.left_pyramid.empty() &&
-        !h.prev.right_pyramid.empty()) {
-      const bool same_left = cv::norm(frames[k].left, h.prev.left(), cv::NORM_INF) == 0.0;
-      const bool same_right = cv::norm(frames[k].right, h.prev.right(), cv::NORM_INF) == 0.0;
-      if (same_left != same_right) {
-        frozen = std::string(same_left ? "left" : "right") +
-                 " image identical to the previous frame's while the other changed (camera "
-                 "frozen?)" + h.tag;
-      }
-    }
+  w.hypotheses.clear();
+  w.best.clear();
+  w.best_inliers = -1;
+  w.have_shift = false;
+  w.retracked = false;
+  Status failure = frozen.empty() ? OkStatus() : FailedPreconditionError(frozen);
+  if (failure.ok()) failure = Acquire(frame.prior, &result);
+  Fuse(w.best);
+  if (failure.ok()) failure = Fit(frame.prior, &result.stages);
+  for (int k = 0; failure.ok() && options.acquisition && k < options.max_retracks; ++k) {
+    if (PredictionGapPx() <= options.retrack_gap_px || !Retrack(frame.prior, &result)) break;
   }
-  for (std::size_t k = 0; k < heads.size(); ++k) {
-    PipelineHead& h = heads[k];
-    h.curr.ClearFeatures();
-    h.curr.index = frames[k].index;
-    h.curr.timestamp = frames[k].timestamp;
-    BuildPyramid(frames[k].left, h.pyramid_levels, &h.curr.left_pyramid);
-    BuildPyramid(frames[k].right, h.pyramid_levels, &h.curr.right_pyramid);
+  if (frozen.empty()) {
+    const Status st = CommitAll(&result);
+    if (failure.ok()) failure = st;
   }
+  const int n_inliers = CountInliers(w.inlier);
+  if (failure.ok()) failure = CheckPlausible(n_inliers);
 
-  if (!has_prev) {
-    for (PipelineHead& h : heads) {
-      DetectAndMatch(h, {}, &result);
-      result.num_features += static_cast<int>(h.curr.stereo.size());
-      std::swap(h.prev, h.curr);
-    }
+  if (failure.ok()) {
     result.success = true;
-    result.covariance.setZero();
-    result.covariance_valid = true;
-    result.T_world_curr = T_world_curr;
-    result.total_ms = MsSince(t_frame);
-    has_prev = true;
-    return result;
-  }
-
-  // The motion guess for tracking windows (Doc 6.5 p.5, 20-21): the prior,
-  // else constant velocity, else identity.
-  TrackingInput tin;
-  tin.prediction_covariance.setZero();
-  if (frame.prior.valid && !frame.prior.rotation_only) {
-    tin.T_prev_curr_predicted = frame.prior.T_prev_curr;
-    tin.prediction_covariance = frame.prior.covariance;
-    tin.prediction_source = "prior";
-  } else if (options.prediction == "constant_velocity" && has_last_motion) {
-    tin.T_prev_curr_predicted = last_motion;
-    tin.prediction_source = "constant_velocity";
-  } else {
-    tin.prediction_source = "identity";
-  }
-  if (frame.prior.valid && frame.prior.rotation_only) {
-    tin.T_prev_curr_predicted.linear() = frame.prior.T_prev_curr.linear();
-    tin.prediction_source += "+prior_rotation";
-  }
-  if (tin.prediction_source.rfind("prior", 0) != 0) {
-    // Documented default uncertainty of the guess: 0.05 rad, 0.5 m (1 sigma)
-    // for constant velocity; 0.1 rad, 1.5 m for identity.
-    const bool cv = tin.prediction_source.rfind("constant_velocity", 0) == 0;
-    const double sr = cv ? 0.05 : 0.1, st = cv ? 0.5 : 1.5;
-    tin.prediction_covariance.diagonal() << sr * sr, sr * sr, sr * sr, st * st, st * st, st * st;
-  }
-
-  // Front ends (steps 1-4) per head; then one fit over all heads' points in
-  // the reference head's frame (MotionEstimationFusion, Doc 6.5 p.29).
-  std::string failure;
-  std::vector<StereoFeature> P, Q;
-  std::vector<std::uint8_t> inlier;
-  std::vector<std::size_t> head_offset;
-  if (!frozen.empty()) failure = frozen;
-  for (PipelineHead& h : heads) {
-    if (!frozen.empty()) {
-      // No front end on a frozen frame: nothing is carried to the next one.
-      h.matches.clear();
-      h.P.clear();
-      h.Q.clear();
-      h.inlier.clear();
-      continue;
-    }
-    TrackingInput hin = tin;
-    hin.prev = &h.prev;
-    hin.curr = &h.curr;
-    hin.camera = &h.camera;
-    const Eigen::Isometry3d T_head_ref = h.T_ref_head.inverse();
-    hin.T_prev_curr_predicted = T_head_ref * tin.T_prev_curr_predicted * h.T_ref_head;
-    const Matrix6d A = Adjoint(T_head_ref);
-    hin.prediction_covariance = A * tin.prediction_covariance * A.transpose();
-    std::string head_failure;
-    FrontEnd(h, hin, &result, &head_failure);
-    if (!head_failure.empty() && failure.empty()) failure = head_failure + h.tag;
-    result.num_features += static_cast<int>(h.curr.stereo.size());
-    result.num_matches += static_cast<int>(h.matches.size());
-    head_offset.push_back(P.size());
-    const Eigen::Matrix3d R = h.T_ref_head.linear();
-    for (std::size_t i = 0; i < h.P.size(); ++i) {
-      StereoFeature p = h.P[i], q = h.Q[i];
-      if (heads.size() > 1 && &h != &heads.front()) {
-        p.p_cam = h.T_ref_head * p.p_cam;
-        q.p_cam = h.T_ref_head * q.p_cam;
-        p.covariance = R * p.covariance * R.transpose();
-        q.covariance = R * q.covariance * R.transpose();
-      }
-      P.push_back(p);
-      Q.push_back(q);
-      inlier.push_back(h.inlier[i]);
-    }
-  }
-
-  MotionEstimate estimate;
-  if (failure.empty() && CountInliers(inlier) < options.min_inliers) {
-    failure = "too few temporal matches (" + std::to_string(CountInliers(inlier)) +
-              " < min_inliers " + std::to_string(options.min_inliers) + ")";
-  }
-  if (failure.empty()) SolveChain(P, Q, inlier, frame.prior, &estimate, &failure, &result);
-  // Step 8 (rigidity #2, Doc 6.5 p.30): reject on residuals, then refit. The
-  // reference head's kAfterFit rejectors see every head's points.
-  for (int refit = 0; failure.empty() && refit < options.max_refits; ++refit) {
-    bool changed = false;
-    RejectionInput rin;
-    rin.prev = &P;
-    rin.curr = &Q;
-    rin.camera = &heads.front().camera;
-    rin.motion = &estimate;
-    for (auto& r : heads.front().rejectors) {
-      if (r->phase() != RejectorPhase::kAfterFit) continue;
-      const int before = CountInliers(inlier);
-      auto t0 = Clock::now();
-      Status st = r->Reject(rin, &inlier);
-      const int after = CountInliers(inlier);
-      AddSummary(&result, *r, OutlierRejector::kStageKind, "", MsSince(t0), before, after, st);
-      if (!st.ok()) {
-        failure = "outlier_rejector " + r->name() + ": " + st.message();
-        break;
-      }
-      changed = changed || after != before;
-    }
-    if (!changed || !failure.empty()) break;
-    SolveChain(P, Q, inlier, frame.prior, &estimate, &failure, &result);
-  }
-  const int n_inliers = CountInliers(inlier);
-  if (failure.empty() && n_inliers < options.min_inliers) {
-    failure = "too few inliers (" + std::to_string(n_inliers) + " < min_inliers " +
-              std::to_string(options.min_inliers) + ")";
-  }
-
-  if (failure.empty()) {
-    result.success = true;
-    result.T_prev_curr = estimate.T_prev_curr;
-    result.covariance = estimate.covariance;
-    result.covariance_valid = estimate.covariance_valid;
+    result.T_prev_curr = w.estimate.T_prev_curr;
+    result.covariance = w.estimate.covariance;
+    result.covariance_valid = w.estimate.covariance_valid;
     result.num_inliers = n_inliers;
-    last_motion = estimate.T_prev_curr;
-    has_last_motion = true;
-    if (options.model_refinement) {
-      for (std::size_t k = 0; k < heads.size(); ++k) {
-        PipelineHead& h = heads[k];
-        MotionEstimate motion_h = estimate;
-        const Eigen::Isometry3d T_head_ref = h.T_ref_head.inverse();
-        motion_h.T_prev_curr = T_head_ref * estimate.T_prev_curr * h.T_ref_head;
-        const Matrix6d A = Adjoint(T_head_ref);
-        motion_h.covariance = A * estimate.covariance * A.transpose();
-        std::vector<std::uint8_t> head_inlier(inlier.begin() + static_cast<long>(head_offset[k]),
-                                              inlier.begin() + static_cast<long>(head_offset[k] + h.matches.size()));
-        RefineModel(h, head_inlier, motion_h);
-      }
-    }
+    predictor.OnSuccess(w.estimate.T_prev_curr, result.prediction_inliers);
+    if (options.model_refinement) RefineModels();
   } else {
     // Losing track is data, not an error: report it, use the fallback motion.
     result.success = false;
-    result.failure_reason = failure;
+    result.failure_reason = failure.message();
     result.covariance_valid = false;
     result.num_inliers = 0;
-    std::string fb = options.fallback;
-    if (fb == "prior" && !(frame.prior.valid && !frame.prior.rotation_only)) {
-      fb = "constant_velocity";
+    result.T_prev_curr = predictor.Fallback(frame.prior, &result.fallback);
+    predictor.OnFailure();
+    if (!frozen.empty()) {
+      // No features on a frozen frame: nothing is carried to the next one.
+      for (internal::HeadFrontEnd& h : heads) h.curr.ClearFeatures();
+    } else if (options.acquisition) {
+      // Recovery: the next frame tracks from a full, fresh feature set of
+      // this frame, not from the tracks that just failed.
+      for (internal::HeadFrontEnd& h : heads) {
+        if (h.tracker->mode() == TrackerMode::kTrackIntoLeft) (void)h.Bootstrap(&result.stages);
+      }
     }
-    if (fb == "prior") {
-      result.T_prev_curr = frame.prior.T_prev_curr;
-    } else if (fb == "constant_velocity" && has_last_motion) {
-      result.T_prev_curr = last_motion;
-    } else {
-      fb = "identity";
-      result.T_prev_curr.setIdentity();
-    }
-    result.fallback = fb;
   }
-  T_world_curr = T_world_curr * result.T_prev_curr;
-  // Keep the rotation exactly orthonormal over long runs.
-  T_world_curr.linear() = NearestRotation(T_world_curr.linear());
-  result.T_world_curr = T_world_curr;
-  result.total_ms = MsSince(t_frame);
-  for (PipelineHead& h : heads) std::swap(h.prev, h.curr);
+  Integrate(&result, t_frame);
   return result;
 }
 
@@ -661,7 +533,7 @@ Eigen::Isometry3d Pipeline::T_world_curr() const { return impl_->T_world_curr; }
 const StereoCamera& Pipeline::camera() const { return impl_->heads.front().camera; }
 void Pipeline::Reset() { impl_->Reset(); }
 const std::vector<StereoFeature>& Pipeline::CurrentFeatures() const {
-  const PipelineHead& h = impl_->heads.front();
+  const internal::HeadFrontEnd& h = impl_->heads.front();
   return impl_->has_prev ? h.prev.stereo : h.curr.stereo;
 }
 
@@ -679,7 +551,7 @@ std::string Pipeline::EffectiveConfigYaml() const {
     s.WriteOptions(&fs);
     fs << "}" << "}";
   };
-  const PipelineHead& h0 = impl_->heads.front();
+  const internal::HeadFrontEnd& h0 = impl_->heads.front();
   write_stage("detector", *h0.detector);
   write_stage("stereo_matcher", *h0.matcher);
   write_stage("tracker", *h0.tracker);
@@ -845,20 +717,14 @@ StatusOr<Pipeline> PipelineBuilder::Build() {
   impl->options = s.options;
   impl->solvers = std::move(s.solvers);
   impl->plugins = s.plugins;
-  auto finish_head = [](PipelineHead* h) {
-    int levels = 1;
-    levels = std::max(levels, h->detector->RequiredPyramidLevels());
-    levels = std::max(levels, h->matcher->RequiredPyramidLevels());
-    levels = std::max(levels, h->tracker->RequiredPyramidLevels());
-    h->pyramid_levels = std::min(levels, 8);
-  };
-  PipelineHead h0;
+  impl->predictor.Configure(s.options);
+  internal::HeadFrontEnd h0;
   h0.camera = s.camera;
   h0.detector = std::move(s.detector);
   h0.matcher = std::move(s.matcher);
   h0.tracker = std::move(s.tracker);
   h0.rejectors = std::move(s.rejectors);
-  finish_head(&h0);
+  h0.FinishSetup();
   impl->heads.push_back(std::move(h0));
   if (!s.extra_heads.empty()) {
     if (!s.from_config) {
@@ -881,7 +747,7 @@ StatusOr<Pipeline> PipelineBuilder::Build() {
       }
     }
     for (std::size_t k = 0; k < s.extra_heads.size(); ++k) {
-      PipelineHead h;
+      internal::HeadFrontEnd h;
       h.camera = s.extra_heads[k].first;
       h.T_ref_head = s.extra_heads[k].second;
       h.tag = "[" + std::to_string(k + 1) + "]";
@@ -898,7 +764,7 @@ StatusOr<Pipeline> PipelineBuilder::Build() {
         VO_RETURN_IF_ERROR(CreateStage(s.rejectors_node.at(i), &r));
         h.rejectors.push_back(std::move(r));
       }
-      finish_head(&h);
+      h.FinishSetup();
       impl->heads.push_back(std::move(h));
     }
   }

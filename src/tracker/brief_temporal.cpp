@@ -4,11 +4,13 @@
 // (geometric verification in time: <= 50 px), linking all four images.
 #include "vo/tracker/brief_temporal.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <vector>
 
 #include "vo/descriptor/brief.h"
+#include "vo/geometry/prediction.h"
 
 namespace vo {
 namespace internal {
@@ -68,6 +70,7 @@ class BriefTemporalTracker final : public Tracker {
     // Box centres: the previous positions, or their predicted projections.
     const Eigen::Isometry3d T_curr_prev = input.T_prev_curr_predicted.inverse();
     std::vector<Eigen::Vector2d> cl(np), cr(np);
+    std::vector<Eigen::Vector2d> half(np, Eigen::Vector2d::Constant(options_.max_displacement));
     for (int i = 0; i < np; ++i) {
       const StereoFeature& s = prev.stereo[i];
       cl[i] = s.left.uv;
@@ -79,24 +82,27 @@ class BriefTemporalTracker final : public Tracker {
           // (keeps the measurement's sub-pixel offset from the corrected point).
           cl[i] += cam.ProjectLeft(p) - cam.ProjectLeft(s.p_cam);
           cr[i] += cam.ProjectRight(p) - cam.ProjectRight(s.p_cam);
+          if (options_.box_sigma_multiplier > 0.0) {
+            half[i] = BoxHalf(PredictedPixelCovariance(s, p, T_curr_prev, input.prediction_covariance, cam));
+          }
         }
       }
     }
     constexpr int kNone = std::numeric_limits<int>::max();
     std::vector<int> best_j(np, -1), best_cost(np, kNone), second_cost(np, kNone);
     std::vector<int> best_i_for_j(nc, -1), best_cost_for_j(nc, kNone);
-    const double box = options_.max_displacement;
     for (int i = 0; i < np; ++i) {
+      const double bx = half[i].x(), by = half[i].y();
       const StereoFeature& a = prev.stereo[i];
       const std::uint8_t* al = Row(prev.left_features, a.left_index);
       const std::uint8_t* ar = right ? Row(prev.right_features, a.right_index) : nullptr;
       for (int j = 0; j < nc; ++j) {
         const StereoFeature& b = curr.stereo[j];
-        if (std::abs(b.left.uv.x() - cl[i].x()) > box || std::abs(b.left.uv.y() - cl[i].y()) > box) {
+        if (std::abs(b.left.uv.x() - cl[i].x()) > bx || std::abs(b.left.uv.y() - cl[i].y()) > by) {
           continue;
         }
-        if (right && (std::abs(b.right.uv.x() - cr[i].x()) > box ||
-                      std::abs(b.right.uv.y() - cr[i].y()) > box)) {
+        if (right && (std::abs(b.right.uv.x() - cr[i].x()) > bx ||
+                      std::abs(b.right.uv.y() - cr[i].y()) > by)) {
           continue;
         }
         const int dl = HammingDistance(al, Row(curr.left_features, b.left_index));
@@ -134,6 +140,19 @@ class BriefTemporalTracker final : public Tracker {
       out->matches.push_back(m);
     }
     return OkStatus();
+  }
+
+  // Half box per axis from a predicted pixel covariance (header).
+  Eigen::Vector2d BoxHalf(const Eigen::Matrix2d& S) const {
+    Eigen::Vector2d h;
+    for (int a = 0; a < 2; ++a) {
+      const double var = S(a, a);
+      const double k = std::isfinite(var) && var >= 0.0
+                           ? options_.box_sigma_multiplier * std::sqrt(var)
+                           : options_.max_box_half;
+      h[a] = std::clamp(k, options_.max_displacement, options_.max_box_half);
+    }
+    return h;
   }
 
   BriefTemporalOptions options_;

@@ -37,6 +37,7 @@
 #include <Eigen/LU>
 
 #include "vo/correlation/nav_corimg.h"
+#include "vo/geometry/prediction.h"
 #include "vo/geometry/so3.h"
 
 namespace vo {
@@ -220,7 +221,6 @@ class PredictedCorrelationTracker final : public Tracker {
     // Doc 6.5 p.5, p.21: the expected 2-D motion from the 3-D feature and the
     // predicted camera motion (T_curr_prev = T_prev_curr^-1, types.h).
     const Eigen::Isometry3d T_curr_prev = input.T_prev_curr_predicted.inverse();
-    const Eigen::Matrix3d R_cp = T_curr_prev.linear();
     const Matrix6d& S6 = input.prediction_covariance;
 
     for (std::size_t i = 0; i < prev.stereo.size(); ++i) {
@@ -236,16 +236,7 @@ class PredictedCorrelationTracker final : public Tracker {
         continue;  // predicted outside the current image
       }
       // Pixel covariance of the prediction (header, step 1).
-      Eigen::Matrix<double, 2, 3> Jp;
-      const double iz = 1.0 / p.z();
-      Jp << cam.fx * iz, 0.0, -cam.fx * p.x() * iz * iz, 0.0, cam.fy * iz,
-          -cam.fy * p.y() * iz * iz;
-      Eigen::Matrix<double, 3, 6> Jd;
-      Jd.leftCols<3>() = Skew(p);
-      Jd.rightCols<3>() = -Eigen::Matrix3d::Identity();
-      const Eigen::Matrix3d S3 =
-          R_cp * sf.covariance * R_cp.transpose() + Jd * S6 * Jd.transpose();
-      const Eigen::Matrix2d Suv = Jp * S3 * Jp.transpose();
+      const Eigen::Matrix2d Suv = PredictedPixelCovariance(sf, p, T_curr_prev, S6, cam);
       Eigen::Vector2d half0;
       for (int a = 0; a < 2; ++a) {
         const double var = Suv(a, a);

@@ -127,13 +127,14 @@ TEST(FrameStats, WritesHeaderAndRows) {
   std::getline(in, row1);
   std::getline(in, row2);
   EXPECT_EQ(header,
-            "frame,success,failure_reason,fallback,features,matches,inliers,detector_ms,"
+            "frame,success,failure_reason,fallback,features,matches,inliers,prediction,hypotheses,"
+            "prediction_inliers,detector_ms,"
             "detector_in,detector_out,motion_solver_ms,motion_solver_in,motion_solver_out,"
             "other_ms,total_ms,cov_rx,cov_ry,cov_rz,cov_tx,cov_ty,cov_tz");
   EXPECT_EQ(row1,
-            "1,1,,,300,200,150,3,0,300,2,200,150,0,12.5,0.0001,0.0001,0.0001,0.0001,0.0001,0.0001");
+            "1,1,,,300,200,150,,0,0,3,0,300,2,200,150,0,12.5,0.0001,0.0001,0.0001,0.0001,0.0001,0.0001");
   EXPECT_EQ(row2,
-            "2,0,\"too few matches, 3 < 6\",constant_velocity,300,200,150,3,0,300,2,200,150,1.5,12.5,"
+            "2,0,\"too few matches, 3 < 6\",constant_velocity,300,200,150,,0,0,3,0,300,2,200,150,1.5,12.5,"
             ",,,,,");
   fs::remove(p);
 }

@@ -146,7 +146,7 @@ TEST(BriefTemporal, MatchesSmallMotionAndUsesPrediction) {
   }
   const std::size_t blind_n = out.matches.size();
   in.T_prev_curr_predicted = T_big;
-  in.prediction_source = "prior";
+  in.prediction_source = vo::PredictionSource::kPrior;
   ASSERT_TRUE(tr->Track(in, &out).ok());
   int pred_correct = 0;
   for (const TemporalMatch& m : out.matches) pred_correct += pp[m.prev] == pc[m.curr];

@@ -127,7 +127,7 @@ class TrackerOnDrive : public ::testing::Test {
       in.T_prev_curr_predicted = T_guess;
       in.prediction_covariance.setZero();
       in.prediction_covariance.diagonal() << 0.0025, 0.0025, 0.0025, 0.25, 0.25, 0.25;
-      in.prediction_source = "constant_velocity";
+      in.prediction_source = vo::PredictionSource::kConstantVelocity;
       TrackingOutput out;
       EXPECT_TRUE((*tracker)->Track(in, &out).ok());
       const Eigen::Isometry3d T_curr_prev = T_true.inverse();

@@ -149,7 +149,7 @@ Stats RunTracker(const Scene& s, const PredictedCorrelationOptions& opt, const F
   in.camera = &s.cam;
   in.T_prev_curr_predicted = T_pred;
   in.prediction_covariance = pred_cov;
-  in.prediction_source = "test";
+  in.prediction_source = vo::PredictionSource::kPrior;
   TrackingOutput out;
   const auto t0 = std::chrono::steady_clock::now();
   const Status status = tracker.Track(in, &out);

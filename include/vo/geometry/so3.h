@@ -57,6 +57,17 @@ inline Vector6d RightPerturbationError(const Eigen::Isometry3d& T_est,
   return d;
 }
 
+/// Adjoint of X = (R, t) for the [rotation; translation] ordering of types.h:
+/// X Exp(xi) X^-1 = Exp(Ad_X xi). Maps a perturbation (and, as A S A^T, a
+/// covariance) from frame b to frame a for X = T_a_b.
+inline Matrix6d Adjoint(const Eigen::Isometry3d& X) {
+  Matrix6d A = Matrix6d::Zero();
+  A.topLeftCorner<3, 3>() = X.linear();
+  A.bottomRightCorner<3, 3>() = X.linear();
+  A.bottomLeftCorner<3, 3>() = Skew(X.translation()) * X.linear();
+  return A;
+}
+
 /// Re-orthonormalises a nearly orthonormal matrix (SVD projection, det = +1).
 Eigen::Matrix3d NearestRotation(const Eigen::Matrix3d& M);
 

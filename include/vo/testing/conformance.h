@@ -290,7 +290,7 @@ TEST_P(TrackerConformance, ProducesValidMatchesOnAnEasyPair) {
   in.camera = &scene.camera;
   in.T_prev_curr_predicted.translation() = Eigen::Vector3d(scene.step_m(), 0, 0);
   in.prediction_covariance = Matrix6d::Identity() * 1e-4;
-  in.prediction_source = "constant_velocity";
+  in.prediction_source = vo::PredictionSource::kConstantVelocity;
   TrackingOutput out;
   ASSERT_TRUE((*t)->Track(in, &out).ok());
   if ((*t)->mode() == TrackerMode::kTrackIntoLeft) {

@@ -29,6 +29,14 @@ struct BriefTemporalOptions {
   bool mutual = true;              ///< the current feature's best previous one must be this one
   bool check_right = true;         ///< also require the right images to agree (4-image link)
   bool use_prediction = true;      ///< centre the box on the predicted projection
+  /// Box growth with the prediction's uncertainty (issue 12; not in the
+  /// thesis): each feature's half box per axis is
+  /// clamp(box_sigma_multiplier * sigma_px, max_displacement, max_box_half),
+  /// sigma_px the predicted pixel's standard deviation from the prediction
+  /// covariance and the point's own (as in the JPL tracker, Doc 6.5 p.21).
+  /// 0 = the thesis' fixed box. >= 0.
+  double box_sigma_multiplier = 0.0;
+  double max_box_half = 150.0;     ///< px, >= max_displacement
 
   template <class V>
   void ForEachField(V& v) {
@@ -38,11 +46,17 @@ struct BriefTemporalOptions {
     v("mutual", mutual);
     v("check_right", check_right);
     v("use_prediction", use_prediction);
+    v("box_sigma_multiplier", box_sigma_multiplier);
+    v("max_box_half", max_box_half);
   }
   Status Validate() const {
     VO_VALIDATE(max_displacement > 0.0, "max_displacement", max_displacement);
     VO_VALIDATE(max_distance >= 0 && max_distance <= 256, "max_distance", max_distance);
     VO_VALIDATE(ratio > 0.0 && ratio <= 1.0, "ratio", ratio);
+    VO_VALIDATE(box_sigma_multiplier >= 0.0 && box_sigma_multiplier <= 100.0,
+                "box_sigma_multiplier", box_sigma_multiplier);
+    VO_VALIDATE(max_box_half >= max_displacement && max_box_half <= 4096.0, "max_box_half",
+                max_box_half);
     return OkStatus();
   }
 };

@@ -53,7 +53,7 @@ struct PredictedCorrelationOptions {
   std::vector<int> levels = {2, 1, 0};
   int template_size = 11;          ///< correlation template side, px, odd, [5, 41]
   int min_search_half = 4;         ///< level-0 search half-window lower clamp, px, >= 2
-  int max_search_half = 64;        ///< level-0 search half-window upper clamp, px, >= min
+  int max_search_half = 128;       ///< level-0 search half-window upper clamp, px, >= min
   double sigma_multiplier = 3.0;   ///< k in k * sigma_px, > 0
   double window_margin = 2.0;      ///< px added to k * sigma_px, >= 0
   /// Minimum nav_corimg score per PYRAMID LEVEL: min_score[k] applies at level

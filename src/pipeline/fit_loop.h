@@ -1,0 +1,43 @@
+// Copyright (c) 2026 The vo authors. BSD-3-Clause.
+//
+// The fit (Doc 6.5 steps 5-6 and 8): the motion-solver chain, each solver
+// started from the previous one's answer, then the kAfterFit rejectors
+// (rigidity test #2, p.30), each change followed by a refit, up to
+// max_refits times.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "vo/camera.h"
+#include "vo/motion_solver.h"
+#include "vo/outlier_rejector.h"
+#include "vo/types.h"
+
+namespace vo {
+namespace internal {
+
+struct FitProblem {
+  const std::vector<StereoFeature>* P = nullptr;
+  const std::vector<StereoFeature>* Q = nullptr;
+  std::vector<std::uint8_t>* inlier = nullptr;  ///< updated by the kAfterFit rejectors
+  const StereoCamera* camera = nullptr;
+  const MotionPrior* prior = nullptr;
+};
+
+/// Runs the chain once; a non-OK Status carries the failure reason ("motion_solver
+/// <name>: <why>"), an error of the solver or a non-finite answer.
+Status SolveChain(const std::vector<std::unique_ptr<MotionSolver>>& solvers,
+                  const FitProblem& problem, MotionEstimate* estimate,
+                  std::vector<StageSummary>* summaries);
+
+/// Solve, then reject on residuals and refit while the inliers change.
+Status FitWithRefits(const std::vector<std::unique_ptr<MotionSolver>>& solvers,
+                     const std::vector<std::unique_ptr<OutlierRejector>>& rejectors,
+                     int max_refits, const FitProblem& problem, MotionEstimate* estimate,
+                     std::vector<StageSummary>* summaries);
+
+}  // namespace internal
+}  // namespace vo

@@ -1,0 +1,152 @@
+// Copyright (c) 2026 The vo authors. BSD-3-Clause.
+#include "pipeline/motion_predictor.h"
+
+#include <cmath>
+#include <limits>
+
+#include <Eigen/Cholesky>
+
+#include "vo/geometry/so3.h"
+
+namespace vo {
+namespace internal {
+namespace {
+
+// Documented 1-sigma spreads of the guesses (rad, m). Constant velocity:
+// the change of motion between frames of normal driving or walking
+// (kCvRotation, kCvTranslation; before issue 12 0.05 rad / 0.5 m, which made
+// every JPL window the 64 px maximum); the sudden change at a corner onset
+// is the alternates' job. Zero motion 0.1 rad / 1.5 m. The image-motion
+// rotation 0.02 rad about x and y (the shift pins them), 0.05 about the
+// optical axis (phase correlation does not see roll).
+constexpr double kCvRotation = 0.02;
+constexpr double kCvTranslation = 0.3;
+Matrix6d Spread(double rx, double ry, double rz, double t) {
+  Matrix6d S = Matrix6d::Zero();
+  S.diagonal() << rx * rx, ry * ry, rz * rz, t * t, t * t, t * t;
+  return S;
+}
+
+bool SameMotion(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+  const Eigen::Isometry3d d = a.inverse() * b;
+  return RotationAngle(d.linear()) < 0.25 * M_PI / 180.0 && d.translation().norm() < 0.1;
+}
+
+}  // namespace
+
+MotionHypothesis MotionPredictor::ConstantVelocity(double scale) const {
+  MotionHypothesis h;
+  h.source = PredictionSource::kConstantVelocity;
+  h.T_prev_curr = last_;
+  h.covariance = Spread(kCvRotation * scale, kCvRotation * scale, kCvRotation * scale,
+                        kCvTranslation * scale);
+  return h;
+}
+
+bool MotionPredictor::Primary(const MotionPrior& prior, MotionHypothesis* h) const {
+  if (prior.valid && !prior.rotation_only) {
+    h->source = PredictionSource::kPrior;
+    h->T_prev_curr = prior.T_prev_curr;
+    h->covariance = prior.covariance;
+    return true;
+  }
+  if (options_.prediction == "constant_velocity" && has_last_ && !(lost_ && options_.acquisition)) {
+    *h = ConstantVelocity(1.0);
+  } else if (options_.prediction == "identity" || !options_.acquisition || !has_last_) {
+    h->source = PredictionSource::kZeroMotion;
+    h->T_prev_curr.setIdentity();
+    h->covariance = Spread(0.1, 0.1, 0.1, 1.5);
+  } else {
+    return false;  // lost: acquire
+  }
+  if (prior.valid && prior.rotation_only) {
+    h->T_prev_curr.linear() = prior.T_prev_curr.linear();
+    h->prior_rotation = true;
+  }
+  return true;
+}
+
+std::vector<MotionHypothesis> MotionPredictor::Alternates(
+    const ImageShift& shift, const StereoCamera& camera,
+    const std::vector<MotionHypothesis>& tried) const {
+  std::vector<MotionHypothesis> all;
+  if (shift.valid) {
+    MotionHypothesis h;
+    h.source = PredictionSource::kImageMotion;
+    h.T_prev_curr.linear() = RotationFromImageShift(shift.shift_px, camera);
+    if (has_last_) {
+      h.T_prev_curr.translation() = last_.translation();
+      h.covariance = Spread(0.02, 0.02, 0.05, kCvTranslation);
+    } else {
+      h.covariance = Spread(0.02, 0.02, 0.05, 1.5);
+    }
+    all.push_back(h);
+  }
+  MotionHypothesis zero;
+  zero.source = PredictionSource::kZeroMotion;
+  zero.covariance = Spread(0.1, 0.1, 0.1, 1.5);
+  all.push_back(zero);
+  if (has_last_) all.push_back(ConstantVelocity(2.0));
+  std::vector<MotionHypothesis> out;
+  for (const MotionHypothesis& h : all) {
+    bool repeat = false;
+    for (const MotionHypothesis& t : tried) repeat = repeat || SameMotion(t.T_prev_curr, h.T_prev_curr);
+    for (const MotionHypothesis& t : out) repeat = repeat || SameMotion(t.T_prev_curr, h.T_prev_curr);
+    if (!repeat) out.push_back(h);
+  }
+  return out;
+}
+
+bool MotionPredictor::Accept(int prefit_inliers) const {
+  if (!options_.acquisition) return true;
+  if (prefit_inliers < options_.min_inliers) return false;
+  return prefit_inliers >= options_.acquire_ratio * reference_inliers_;
+}
+
+void MotionPredictor::OnSuccess(const Eigen::Isometry3d& motion, int prefit_inliers) {
+  last_ = motion;
+  has_last_ = true;
+  lost_ = false;
+  reference_inliers_ = prefit_inliers;
+}
+
+Eigen::Isometry3d MotionPredictor::Fallback(const MotionPrior& prior, std::string* name) const {
+  std::string fb = options_.fallback;
+  if (fb == "prior" && !(prior.valid && !prior.rotation_only)) fb = "constant_velocity";
+  if (fb == "prior") {
+    *name = fb;
+    return prior.T_prev_curr;
+  }
+  if (fb == "constant_velocity" && has_last_) {
+    *name = fb;
+    return last_;
+  }
+  *name = "identity";
+  return Eigen::Isometry3d::Identity();
+}
+
+void MotionPredictor::Reset() {
+  has_last_ = false;
+  lost_ = false;
+  last_.setIdentity();
+  reference_inliers_ = 0;
+}
+
+double MinHypothesisDistance2(const std::vector<MotionHypothesis>& hypotheses,
+                              const Eigen::Isometry3d& estimate, const Matrix6d& covariance,
+                              bool covariance_valid) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const MotionHypothesis& h : hypotheses) {
+    const Vector6d e = RightPerturbationError(h.T_prev_curr, estimate);
+    Matrix6d S = h.covariance;
+    if (covariance_valid && covariance.allFinite()) S += covariance;
+    const Eigen::LDLT<Matrix6d> ldlt(S);
+    if (ldlt.info() != Eigen::Success) continue;
+    const double d2 = e.dot(ldlt.solve(e));
+    if (std::isfinite(d2) && d2 < best) best = d2;
+  }
+  return best;
+}
+
+}  // namespace internal
+}  // namespace vo
