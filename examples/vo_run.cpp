@@ -3,7 +3,8 @@
 // vo_run: run a pipeline preset on a stereo sequence and write the trajectory.
 //
 //   vo_run --config FILE (--kitti DIR | --euroc DIR | --simulate NAME) --out DIR
-//          [--first N] [--last M] [--step S] [--frames N] [--seed S] [--noise SIGMA] [--quiet]
+//          [--first N] [--last M] [--step S] [--frames N] [--seed S] [--noise SIGMA]
+//          [--blur PX] [--gain-jitter J] [--quiet]
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -30,7 +31,8 @@ namespace {
 
 const char* kUsage =
     "usage: vo_run --config FILE (--kitti DIR | --euroc DIR | --simulate NAME) --out DIR\n"
-    "              [--first N] [--last M] [--step S] [--frames N] [--seed S] [--noise SIGMA] [--quiet]\n"
+    "              [--first N] [--last M] [--step S] [--frames N] [--seed S] [--noise SIGMA]\n"
+    "              [--blur PX] [--gain-jitter J] [--quiet]\n"
     "              [--lengths L1,L2,...] [--imu-prior [--gyro-bias-from-first S]]\n"
     "\n"
     "Runs the visual odometry pipeline described by FILE (see configs/) on a sequence.\n"
@@ -38,7 +40,8 @@ const char* kUsage =
     "  --kitti DIR       KITTI odometry layout (image_0/, image_1/, calib.txt[, poses.txt])\n"
     "  --euroc DIR       EuRoC/ASL layout (DIR/mav0/cam0 ...); raw images are rectified\n"
     "  --simulate NAME   synthetic world: still, rotate90, forward, sideways, free,\n"
-    "                    johansson6, drive (the default when no data set is named: drive)\n"
+    "                    johansson6, drive (the default when no data set is named: drive),\n"
+    "                    town, highway, rover, handheld (issue 12)\n"
     "  --out DIR         output folder (created): trajectory_kitti.txt, trajectory_tum.txt,\n"
     "                    stats.csv, config.yaml; with ground truth also eval.json,\n"
     "                    ground_truth_kitti.txt, trajectory.png, errors.png\n"
@@ -47,6 +50,10 @@ const char* kUsage =
     "  --frames N        number of synthetic frames (simulate; default per scenario)\n"
     "  --seed S          synthetic world seed (default 1)\n"
     "  --noise SIGMA     synthetic Gaussian pixel noise, grey levels (default 0)\n"
+    "  --blur PX         synthetic Gaussian blur sigma, pixels (default 0)\n"
+    "  --gain-jitter J   synthetic per-frame gain change: each frame's gain is drawn\n"
+    "                    uniformly in [1-J, 1+J] (seeded, the same for both cameras),\n"
+    "                    J in [0, 1) (default 0)\n"
     "  --lengths L1,L2   evaluation segment lengths in metres (default: KITTI 100..800 m,\n"
     "                    or the lengths that fit a short sequence)\n"
     "  --imu-prior       EuRoC: give the pipeline the gyro-integrated rotation prior\n"
@@ -102,6 +109,8 @@ struct Args {
   bool imu_prior = false;
   double gyro_bias_seconds = 0.0;
   double noise = 0.0;  ///< synthetic pixel noise sigma, grey levels
+  double blur = 0.0;   ///< synthetic blur sigma, px
+  double gain_jitter = 0.0;  ///< synthetic per-frame gain change, [0, 1)
   std::vector<double> lengths;
 };
 
@@ -181,11 +190,12 @@ vo::Status OpenSource(const Args& a, Source* src) {
     src->timestamps.push_back(shared->frame_interval_s * (i - idx.front()));
   }
   const std::uint64_t seed = static_cast<std::uint64_t>(a.seed);
-  const double noise = a.noise;
-  src->read = [shared, idx, seed, noise](int i) -> vo::StatusOr<vo::StereoFrame> {
+  vo::sim::RenderOptions ro;
+  ro.noise_sigma = a.noise;
+  ro.blur_sigma = a.blur;
+  ro.gain_jitter = a.gain_jitter;
+  src->read = [shared, idx, seed, ro](int i) -> vo::StatusOr<vo::StereoFrame> {
     vo::StereoFrame f;
-    vo::sim::RenderOptions ro;
-    ro.noise_sigma = noise;
     const int k = idx[static_cast<std::size_t>(i)];
     VO_RETURN_IF_ERROR(vo::sim::RenderStereo(*shared->world, shared->camera,
                                              shared->T_world_cam[static_cast<std::size_t>(k)], ro,
@@ -266,7 +276,8 @@ int main(int argc, char** argv) {
     } else if (k == "--config" || k == "--kitti" || k == "--euroc" || k == "--simulate" ||
                k == "--out" || k == "--first" || k == "--last" || k == "--step" ||
                k == "--frames" || k == "--seed" || k == "--lengths" ||
-               k == "--gyro-bias-from-first" || k == "--noise") {
+               k == "--gyro-bias-from-first" || k == "--noise" || k == "--blur" ||
+               k == "--gain-jitter") {
       if (!value(&v)) return Fail(k + " needs a value (see --help)");
       bool ok = true;
       if (k == "--config") a.config = v;
@@ -288,6 +299,16 @@ int main(int argc, char** argv) {
         char* end = nullptr;
         a.noise = std::strtod(v.c_str(), &end);
         ok = !v.empty() && *end == '\0' && a.noise >= 0 && a.noise <= 100;
+      }
+      if (k == "--blur") {
+        char* end = nullptr;
+        a.blur = std::strtod(v.c_str(), &end);
+        ok = !v.empty() && *end == '\0' && a.blur >= 0 && a.blur <= 50;
+      }
+      if (k == "--gain-jitter") {
+        char* end = nullptr;
+        a.gain_jitter = std::strtod(v.c_str(), &end);
+        ok = !v.empty() && *end == '\0' && a.gain_jitter >= 0 && a.gain_jitter < 1;
       }
       if (k == "--lengths") {
         a.lengths.clear();

@@ -24,6 +24,9 @@ void Usage(std::FILE* f) {
                "  --noise PX        Gaussian pixel noise sigma, grey levels (default 0)\n"
                "  --blur PX         Gaussian blur sigma in pixels (default 0)\n"
                "  --gain G          brightness gain (default 1)\n"
+               "  --gain-jitter J   per-frame gain change: each frame's gain is G times a\n"
+               "                    uniform draw in [1-J, 1+J] (seeded, the same for both\n"
+               "                    cameras of a pair), J in [0, 1) (default 0)\n"
                "  --drop P          frame drop probability in [0, 1) (default 0)\n"
                "  --supersample K   1 or 2 (default 1)\n"
                "  --quiet           no progress output\n"
@@ -54,7 +57,7 @@ int Fail(const std::string& msg) {
 int main(int argc, char** argv) {
   std::string scenario, out;
   long long frames = -1, seed = 1, supersample = 1;
-  double noise = 0, blur = 0, gain = 1, drop = 0;
+  double noise = 0, blur = 0, gain = 1, gain_jitter = 0, drop = 0;
   bool quiet = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -85,6 +88,9 @@ int main(int argc, char** argv) {
       if (!value(&v) || !ParseDouble(v, &blur) || blur < 0) return Fail("--blur needs a number >= 0");
     } else if (a == "--gain") {
       if (!value(&v) || !ParseDouble(v, &gain) || gain <= 0) return Fail("--gain needs a number > 0");
+    } else if (a == "--gain-jitter") {
+      if (!value(&v) || !ParseDouble(v, &gain_jitter) || gain_jitter < 0 || gain_jitter >= 1)
+        return Fail("--gain-jitter needs a number in [0, 1)");
     } else if (a == "--drop") {
       if (!value(&v) || !ParseDouble(v, &drop)) return Fail("--drop needs a number in [0, 1)");
     } else if (a == "--supersample") {
@@ -104,6 +110,7 @@ int main(int argc, char** argv) {
   o.render.noise_sigma = noise;
   o.render.blur_sigma = blur;
   o.render.gain = gain;
+  o.render.gain_jitter = gain_jitter;
   o.render.supersample = static_cast<int>(supersample);
   auto n = vo::sim::WriteKittiScenario(*sc, out, o, [&](int done, int total) {
     if (!quiet && (done % 10 == 0 || done == total)) {

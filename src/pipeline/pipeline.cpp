@@ -165,6 +165,20 @@ void Append(std::vector<StageSummary>* to, std::vector<StageSummary>* from) {
 
 }  // namespace
 
+namespace {
+
+// Share of the pixels an image must change by for its partner's repeat to
+// count as a frozen camera.
+constexpr double kFrozenMinChangedShare = 0.001;
+
+double ChangedPixels(const cv::Mat& a, const cv::Mat& b) {
+  cv::Mat diff;
+  cv::compare(a, b, diff, cv::CMP_NE);
+  return static_cast<double>(cv::countNonZero(diff)) / static_cast<double>(a.total());
+}
+
+}  // namespace
+
 std::string Pipeline::Impl::FrozenCamera(const std::vector<StereoFrame>& frames) const {
   // A camera that repeats its previous image while its partner's image
   // changed is frozen: its stereo geometry is wrong, so the frame fails and
@@ -176,7 +190,12 @@ std::string Pipeline::Impl::FrozenCamera(const std::vector<StereoFrame>& frames)
     if (h.prev.left_pyramid.empty() || h.prev.right_pyramid.empty()) continue;
     const bool same_left = cv::norm(frames[k].left, h.prev.left(), cv::NORM_INF) == 0.0;
     const bool same_right = cv::norm(frames[k].right, h.prev.right(), cv::NORM_INF) == 0.0;
-    if (same_left != same_right) {
+    // The other image must have changed by more than a few pixels: a camera
+    // that barely moves (a car starting from a stop) can repeat one
+    // noise-free image exactly while a handful of the other's pixels flip.
+    if (same_left != same_right &&
+        ChangedPixels(same_left ? frames[k].right : frames[k].left,
+                      same_left ? h.prev.right() : h.prev.left()) > kFrozenMinChangedShare) {
       return std::string(same_left ? "left" : "right") +
              " image identical to the previous frame's while the other changed (camera "
              "frozen?)" + h.tag;

@@ -4,30 +4,13 @@
 #include <set>
 
 #include "sim/rng.h"
+#include "sim/scene_util.h"
 #include "vo/sim/trajectories.h"
 #include "vo/sim/world.h"
 
 namespace vo {
 namespace sim {
-namespace {
-
-Quad MakeQuad(const Eigen::Vector3d& o, const Eigen::Vector3d& u, const Eigen::Vector3d& v,
-              double w, double h, int tex, double tpm, const Eigen::Vector2d& off,
-              double albedo = 1.0) {
-  Quad q;
-  q.origin = o;
-  q.axis_u = u;
-  q.axis_v = v;
-  q.width = w;
-  q.height = h;
-  q.texture = tex;
-  q.texels_per_m = tpm;
-  q.texture_offset = off;
-  q.albedo = albedo;
-  return q;
-}
-
-}  // namespace
+using internal::MakeQuad;
 
 World MakeRoomWorld(std::uint64_t seed) {
   World w(seed, 6, 1024);
@@ -60,72 +43,43 @@ World MakeStreetWorld(const std::vector<Eigen::Isometry3d>& path, std::uint64_t 
   const double ground_y = 1.65;  // KITTI camera height
   const Eigen::Vector3d UP(0, -1, 0);
   // Horizontal polyline of the path, extended 20 m before and 80 m after.
-  std::vector<Eigen::Vector2d> pts;  // (x, z)
-  auto fwd2 = [](const Eigen::Isometry3d& T) {
-    Eigen::Vector2d f(T.linear()(0, 2), T.linear()(2, 2));
-    return f.norm() > 1e-9 ? Eigen::Vector2d(f.normalized()) : Eigen::Vector2d(0, 1);
-  };
-  if (path.empty()) {
-    pts = {{0, -20}, {0, 80}};
-  } else {
-    const Eigen::Vector2d p0(path.front().translation().x(), path.front().translation().z());
-    const Eigen::Vector2d f0 = fwd2(path.front());
-    for (int k = 20; k > 0; k -= 2) pts.push_back(p0 - k * f0);
-    for (const auto& T : path) {
-      const Eigen::Vector2d p(T.translation().x(), T.translation().z());
-      if (pts.empty() || (p - pts.back()).norm() > 0.5) pts.push_back(p);
-    }
-    const Eigen::Vector2d pe(path.back().translation().x(), path.back().translation().z());
-    const Eigen::Vector2d fe = fwd2(path.back());
-    for (int k = 2; k <= 80; k += 2) pts.push_back(pe + k * fe);
-  }
-  // Arc-length parametrisation.
-  std::vector<double> arc(pts.size(), 0.0);
-  for (std::size_t i = 1; i < pts.size(); ++i) arc[i] = arc[i - 1] + (pts[i] - pts[i - 1]).norm();
-  auto at = [&](double s, Eigen::Vector2d* p, Eigen::Vector2d* tangent) {
-    s = std::clamp(s, 0.0, arc.back());
-    std::size_t i = std::upper_bound(arc.begin(), arc.end(), s) - arc.begin();
-    i = std::clamp<std::size_t>(i, 1, pts.size() - 1);
-    const double seg = std::max(1e-9, arc[i] - arc[i - 1]);
-    const double f = (s - arc[i - 1]) / seg;
-    *p = pts[i - 1] + f * (pts[i] - pts[i - 1]);
-    *tangent = (pts[i] - pts[i - 1]).normalized();
-  };
-  auto lateral = [](const Eigen::Vector2d& t) { return Eigen::Vector2d(t.y(), -t.x()); };  // camera +x
-  auto to3 = [&](const Eigen::Vector2d& p, double y) { return Eigen::Vector3d(p.x(), y, p.y()); };
+  const internal::Polyline line(path, 20.0, 80.0);
+  const double arc_end = line.length();
+  using internal::Lateral;  // camera +x of a tangent
+  using internal::To3;
 
   const double facade_tpm = 60, ground_tpm = 80, box_tpm = 120;
   // Facades: buildings of 8-20 m along the path on both sides.
   for (int side = -1; side <= 1; side += 2) {
     double s = 0.0;
     double prev_off = -1, prev_h = 0;
-    while (s < arc.back()) {
+    while (s < arc_end) {
       const double len = rng.Uniform(8, 20);
-      const double s1 = std::min(arc.back(), s + len);
+      const double s1 = std::min(arc_end, s + len);
       const double off = rng.Uniform(6.0, 10.0);
       const double h = rng.Uniform(6.0, 18.0);
       const int tex = rng.UniformInt(4);  // textures 0-3 for facades
       Eigen::Vector2d pa, ta, pb, tb;
-      at(s, &pa, &ta);
-      at(s1, &pb, &tb);
-      const Eigen::Vector2d a = pa + side * off * lateral(ta);
-      const Eigen::Vector2d b = pb + side * off * lateral(tb);
+      line.At(s, &pa, &ta);
+      line.At(s1, &pb, &tb);
+      const Eigen::Vector2d a = pa + side * off * Lateral(ta);
+      const Eigen::Vector2d b = pb + side * off * Lateral(tb);
       const double wlen = (b - a).norm();
       if (wlen > 0.5) {
         const Eigen::Vector2d u = (b - a) / wlen;
-        w.AddQuad(MakeQuad(to3(a, ground_y), Eigen::Vector3d(u.x(), 0, u.y()), UP, wlen + 0.3, h,
+        w.AddQuad(MakeQuad(To3(a, ground_y), Eigen::Vector3d(u.x(), 0, u.y()), UP, wlen + 0.3, h,
                            tex, facade_tpm, {rng.Uniform(0, 1024), rng.Uniform(0, 1024)},
                            rng.Uniform(0.8, 1.2)));
       }
       if (prev_off > 0) {
         // Side wall joining the previous building's end to this one's start.
-        const Eigen::Vector2d c0 = pa + side * prev_off * lateral(ta);
-        const Eigen::Vector2d c1 = pa + side * off * lateral(ta);
+        const Eigen::Vector2d c0 = pa + side * prev_off * Lateral(ta);
+        const Eigen::Vector2d c1 = pa + side * off * Lateral(ta);
         const double d = (c1 - c0).norm();
         if (d > 0.05) {
           const Eigen::Vector2d u = (c1 - c0) / d;
           const double hh = off < prev_off ? h : prev_h;
-          w.AddQuad(MakeQuad(to3(c0, ground_y), Eigen::Vector3d(u.x(), 0, u.y()), UP, d, hh, tex,
+          w.AddQuad(MakeQuad(To3(c0, ground_y), Eigen::Vector3d(u.x(), 0, u.y()), UP, d, hh, tex,
                              facade_tpm, {rng.Uniform(0, 1024), rng.Uniform(0, 1024)}, 0.75));
         }
       }
@@ -138,9 +92,9 @@ World MakeStreetWorld(const std::vector<Eigen::Isometry3d>& path, std::uint64_t 
   // coordinates are world x, z, so the texture is continuous across tiles.
   const double tile = 16.0;
   std::set<std::pair<int, int>> tiles;
-  for (double s = 0; s <= arc.back(); s += 4.0) {
+  for (double s = 0; s <= arc_end; s += 4.0) {
     Eigen::Vector2d p, t;
-    at(s, &p, &t);
+    line.At(s, &p, &t);
     for (int ix = static_cast<int>(std::floor((p.x() - 26) / tile));
          ix <= static_cast<int>(std::floor((p.x() + 26) / tile)); ++ix) {
       for (int iz = static_cast<int>(std::floor((p.y() - 26) / tile));
@@ -155,11 +109,11 @@ World MakeStreetWorld(const std::vector<Eigen::Isometry3d>& path, std::uint64_t 
                        {ix * tile * ground_tpm, iz * tile * ground_tpm}, 0.8));
   }
   // Parked boxes ("cars") 3.2-4.2 m from the path centre.
-  for (double s = 10; s < arc.back(); s += rng.Uniform(12, 30)) {
+  for (double s = 10; s < arc_end; s += rng.Uniform(12, 30)) {
     Eigen::Vector2d p, t;
-    at(s, &p, &t);
+    line.At(s, &p, &t);
     const int side = rng.Uniform() < 0.5 ? -1 : 1;
-    const Eigen::Vector2d c = p + side * rng.Uniform(3.2, 4.2) * lateral(t);
+    const Eigen::Vector2d c = p + side * rng.Uniform(3.2, 4.2) * Lateral(t);
     const double yaw = std::atan2(t.x(), t.y());
     w.AddBox(c.x(), c.y(), ground_y, 1.8, rng.Uniform(1.3, 1.7), 4.2, yaw, 5, box_tpm);
   }
@@ -167,21 +121,40 @@ World MakeStreetWorld(const std::vector<Eigen::Isometry3d>& path, std::uint64_t 
 }
 
 std::vector<std::string> ScenarioNames() {
-  return {"still", "rotate90", "forward", "sideways", "free", "johansson6", "drive"};
+  return {"still", "rotate90",   "forward", "sideways", "free",
+          "johansson6", "drive", "town",    "highway",  "rover", "handheld"};
 }
 
 StatusOr<Scenario> MakeScenario(const std::string& name, int frames, std::uint64_t seed) {
   Scenario sc;
   sc.name = name;
+  sc.frame_interval_s = 0.1;
   VO_ASSIGN_OR_RETURN(sc.T_world_cam, MakeTrajectory(name, frames, seed));
   if (name == "drive") {
     sc.camera = KittiLikeCamera();
     sc.world = std::make_shared<World>(MakeStreetWorld(sc.T_world_cam, seed));
+  } else if (name == "town") {
+    sc.camera = KittiLikeCamera();
+    sc.world = std::make_shared<World>(MakeTownWorld(sc.T_world_cam, seed));
+  } else if (name == "highway") {
+    // The world follows the road's centre line, not the camera (whose lane
+    // changes must show against it).
+    Poses centre;
+    (void)HighwayTrajectory(static_cast<int>(sc.T_world_cam.size()), seed, &centre);
+    sc.camera = KittiLikeCamera();
+    sc.world = std::make_shared<World>(MakeHighwayWorld(centre, seed));
+  } else if (name == "rover") {
+    sc.camera = NavcamLikeCamera();
+    sc.world = std::make_shared<World>(MakeRoverWorld(sc.T_world_cam, seed));
+    sc.frame_interval_s = 1.0;  // MER-like: 5-10 cm/s, 5-10 deg/s turns
+  } else if (name == "handheld") {
+    sc.camera = EurocLikeCamera();
+    sc.world = std::make_shared<World>(MakeLabWorld(seed));
+    sc.frame_interval_s = 0.05;  // 20 Hz, EuRoC
   } else {
     sc.camera = DefaultTestCamera();
     sc.world = std::make_shared<World>(MakeRoomWorld(seed));
   }
-  sc.frame_interval_s = 0.1;
   return sc;
 }
 

@@ -139,8 +139,14 @@ StatusOr<Poses> MakeTrajectory(const std::string& name, int frames, std::uint64_
     return p;
   }
   if (name == "drive") return DriveTrajectory(n(551), 1.0, seed);
-  return InvalidArgumentError("unknown trajectory '" + name +
-                              "' (still rotate90 forward sideways free johansson6 drive)");
+  // Issue 12.
+  if (name == "town") return TownTrajectory(n(300), seed);
+  if (name == "highway") return HighwayTrajectory(n(300), seed);
+  if (name == "rover") return RoverTrajectory(n(300), seed);
+  if (name == "handheld") return HandheldTrajectory(n(300), seed);
+  return InvalidArgumentError(
+      "unknown trajectory '" + name +
+      "' (still rotate90 forward sideways free johansson6 drive town highway rover handheld)");
 }
 
 double PathLength(const Poses& poses) {

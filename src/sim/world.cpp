@@ -35,6 +35,29 @@ StereoCamera DefaultTestCamera() {
   return c;
 }
 
+StereoCamera EurocLikeCamera() {
+  StereoCamera c;
+  c.fx = c.fy = 458.654;
+  c.cx = 367.215;
+  c.cy = 248.375;
+  c.baseline = 0.110;
+  c.width = 752;
+  c.height = 480;
+  return c;
+}
+
+StereoCamera NavcamLikeCamera() {
+  StereoCamera c;
+  // 45 deg horizontal field of view: fx = (640 / 2) / tan(22.5 deg).
+  c.fx = c.fy = 320.0 / std::tan(22.5 * M_PI / 180.0);
+  c.cx = 319.5;
+  c.cy = 239.5;
+  c.baseline = 0.20;
+  c.width = 640;
+  c.height = 480;
+  return c;
+}
+
 // ---------------------------------------------------------------------------
 // Texture
 
@@ -288,6 +311,13 @@ constexpr double kNear = 0.02;
 
 }  // namespace
 
+double FrameGain(const RenderOptions& options, std::uint64_t frame_seed) {
+  if (!(options.gain_jitter > 0)) return options.gain;
+  // Own stream (salted), so the draw does not shift the pixel noise sequence.
+  Rng rng(frame_seed ^ 0x6a09e667f3bcc909ULL);
+  return options.gain * rng.Uniform(1.0 - options.gain_jitter, 1.0 + options.gain_jitter);
+}
+
 Status RenderView(const World& world, const StereoCamera& cam_in,
                   const Eigen::Isometry3d& T_world_view, const RenderOptions& options,
                   std::uint64_t noise_seed, cv::Mat* image, cv::Mat* depth) {
@@ -449,7 +479,7 @@ Status RenderView(const World& world, const StereoCamera& cam_in,
     }
   }
   cv::Mat img;
-  radiance.convertTo(img, CV_32F, 255.0 * options.gain, options.exposure);
+  radiance.convertTo(img, CV_32F, 255.0 * FrameGain(options, noise_seed), options.exposure);
   if (ss > 1) {
     cv::resize(img, img, cv::Size(cam_in.width, cam_in.height), 0, 0, cv::INTER_AREA);
   }
@@ -487,9 +517,14 @@ Status RenderStereo(const World& world, const StereoCamera& camera,
   VO_RETURN_IF_ERROR(camera.Validate());
   Eigen::Isometry3d T_cam_right = Eigen::Isometry3d::Identity();
   T_cam_right.translation() = Eigen::Vector3d(camera.baseline, 0, 0);
+  VO_RETURN_IF_ERROR(options.Validate().WithContext("RenderOptions"));
+  // One gain for the pair (a stereo head shares its exposure control).
+  RenderOptions pair = options;
+  pair.gain = FrameGain(options, noise_seed);
+  pair.gain_jitter = 0.0;
   VO_RETURN_IF_ERROR(
-      RenderView(world, camera, T_world_cam, options, 2 * noise_seed, &frame->left, left_depth));
-  VO_RETURN_IF_ERROR(RenderView(world, camera, T_world_cam * T_cam_right, options,
+      RenderView(world, camera, T_world_cam, pair, 2 * noise_seed, &frame->left, left_depth));
+  VO_RETURN_IF_ERROR(RenderView(world, camera, T_world_cam * T_cam_right, pair,
                                 2 * noise_seed + 1, &frame->right));
   return OkStatus();
 }

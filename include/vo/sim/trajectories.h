@@ -4,6 +4,11 @@
 // y down, z forward). The first six follow Johansson's experiments (Table 4.1);
 // "drive" is a KITTI-like car drive. Motion steps are applied in the current
 // camera frame: T_world_curr = T_world_prev * T_prev_curr.
+// The issue-12 trajectories (town, highway, rover, handheld: "test worlds as
+// hard as users' data") are exact by construction and deterministic by seed;
+// rover and handheld start tilted, so their world is the first camera's
+// position with gravity along +y (levelled) and T_world_cam[0] is a pure
+// rotation; town and highway start level (T_world_cam[0] = identity).
 #pragma once
 
 #include <cstdint>
@@ -43,8 +48,48 @@ Poses Johansson6Trajectory();
 /// tenths of a degree; default 551 frames ≈ 550 m.
 Poses DriveTrajectory(int frames = 551, double metres_per_frame = 1.0, std::uint64_t seed = 1);
 
-/// By name: still rotate90 forward sideways free johansson6 drive. frames < 0
-/// → default length (johansson6 has 151 poses; a smaller frames truncates it).
+/// Town drive at 10 Hz (issue 12): straight runs and 90 deg corners with
+/// piecewise-constant curvature (straight -> arc -> straight, the yaw rate
+/// switched on and off between two frames, no clothoid), corners alternating
+/// left/right (a zig-zag route that never crosses itself), each of 19-22
+/// frames at a cruise speed of 8.5-10 m/s (radius 10-14 m, 4.1-4.7 deg of yaw
+/// per frame); before the third corner a stop: braking at 3 m/s^2, 20-40
+/// frames at rest, starting again at 3 m/s^2. The first 300 frames hold >= 3
+/// corners and the stop. Body pitch follows the acceleration (0.15 deg per
+/// m/s^2) and roll the lateral acceleration (0.12 deg per m/s^2, outwards),
+/// both lagging with 0.15 s; +-1 cm bounce.
+Poses TownTrajectory(int frames = 300, std::uint64_t seed = 1);
+/// Highway drive at 10 Hz (issue 12): 25.7-29.3 m/s (2.57-2.93 m/frame)
+/// along a three-lane road whose centre line curves gently (|curvature| <=
+/// 0.0018 1/m, radius >= 555 m), starting in the middle lane (offset 0;
+/// lanes at -3.5, 0, +3.5 m); lane changes of 3.5 m over 3-4 s (raised-cosine
+/// lateral profile, heading = road heading + atan(lateral rate / speed)) every
+/// 3-6 s; pitch and roll of a few tenths of a degree. `road_centre` (may be
+/// null) receives the centre line, one pose per frame, for MakeHighwayWorld.
+Poses HighwayTrajectory(int frames = 300, std::uint64_t seed = 1, Poses* road_centre = nullptr);
+/// Mars-rover-like drive (issue 12), frames at 1 Hz: legs of 2-5 m at 6-9 cm
+/// per frame on gentle arcs (|curvature| <= 0.04 1/m), separated by point turns of 30-90 deg at 5-10
+/// deg per frame. The camera is 1.4 m above the ground at y = +1.4, pitched
+/// down 20 deg, 0.3 m ahead of the turning centre (so a point turn also moves
+/// it by 2.6-5.2 cm per frame). Rough ground: body pitch and roll within
+/// +-3 deg, changing by up to ~1 deg per frame (two sinusoids each of 1.2-3.4
+/// m wavelength in odometer distance, 0.35 m of which per radian of turning),
+/// +-3 cm of bounce.
+Poses RoverTrajectory(int frames = 300, std::uint64_t seed = 1);
+/// EuRoC-like hand-held 6-DoF motion at 20 Hz (issue 12) in MakeLabWorld:
+/// a loop around an ellipse (semi-axes 1.8 x 2.4 m around (0, 2.4) m, start at
+/// the origin) at 0.5-1.5 m/s whose target speed jumps every 1-3 s (reached
+/// at 4 m/s^2), +-10 cm sideways/vertical wobble; the camera looks ahead and
+/// 35 deg inwards, and every 1-2.5 s its yaw, pitch or roll target (in turn)
+/// jumps (yaw +-20-45 deg, pitch -30..+15, roll +-10-25) plus a 1-2 Hz
+/// tremor; the orientation follows with half the error per frame, at most
+/// 4.5 deg per frame (90 deg/s), so the rotation rate jumps within a frame.
+/// Stays >= 2 m from the walls, >= 1 m from the lab's furniture and column.
+Poses HandheldTrajectory(int frames = 300, std::uint64_t seed = 1);
+
+/// By name: still rotate90 forward sideways free johansson6 drive town highway
+/// rover handheld. frames < 0 → default length (johansson6 has 151 poses; a
+/// smaller frames truncates it; the issue-12 trajectories have 300).
 StatusOr<Poses> MakeTrajectory(const std::string& name, int frames = -1, std::uint64_t seed = 1);
 
 /// Sum of |t_{i+1} - t_i| (metres).

@@ -39,6 +39,13 @@ StereoCamera KittiLikeCamera();
 /// Small indoor camera for tests: 640x480, fx = fy = 500, cx = 319.5,
 /// cy = 239.5, baseline 0.12 m.
 StereoCamera DefaultTestCamera();
+/// EuRoC-like rectified camera (MAV stereo head, cam0 intrinsics): 752x480,
+/// fx = fy = 458.654, cx = 367.215, cy = 248.375, baseline 0.110 m.
+StereoCamera EurocLikeCamera();
+/// Mars-rover navcam-like rectified camera (MER: 45 deg field of view, 20 cm
+/// baseline), at a reduced 640x480 for rendering speed: fx = fy = 772.55
+/// (45 deg horizontal), cx = 319.5, cy = 239.5, baseline 0.20 m.
+StereoCamera NavcamLikeCamera();
 
 /// A textured rectangle: points origin + s * axis_u + t * axis_v with
 /// s in [0, width], t in [0, height] (metres). axis_u, axis_v: orthonormal.
@@ -111,6 +118,11 @@ struct RenderOptions {
   double noise_sigma = 0.0;  ///< Gaussian pixel noise, grey levels (0..255), >= 0
   double blur_sigma = 0.0;   ///< Gaussian blur before noise, px, >= 0 (0 = none)
   double gain = 1.0;         ///< multiplies the brightness, > 0
+  /// Per-frame gain change (auto-exposure flicker, issue 12): each frame's gain
+  /// is gain * g with g uniform in [1 - gain_jitter, 1 + gain_jitter], drawn
+  /// from the frame's noise seed (FrameGain), identical for both cameras of a
+  /// stereo pair. [0, 1); 0 = off (and no random draw).
+  double gain_jitter = 0.0;
   double exposure = 0.0;     ///< added after gain, grey levels
   int supersample = 1;       ///< 1 or 2 (render at 2x and area-average)
   double max_distance_m = 200.0;  ///< rectangles entirely farther are skipped, > 0
@@ -119,6 +131,7 @@ struct RenderOptions {
     v("noise_sigma", noise_sigma);
     v("blur_sigma", blur_sigma);
     v("gain", gain);
+    v("gain_jitter", gain_jitter);
     v("exposure", exposure);
     v("supersample", supersample);
     v("max_distance_m", max_distance_m);
@@ -127,17 +140,23 @@ struct RenderOptions {
     VO_VALIDATE(noise_sigma >= 0, "noise_sigma", noise_sigma);
     VO_VALIDATE(blur_sigma >= 0, "blur_sigma", blur_sigma);
     VO_VALIDATE(gain > 0, "gain", gain);
+    VO_VALIDATE(gain_jitter >= 0 && gain_jitter < 1, "gain_jitter", gain_jitter);
     VO_VALIDATE(supersample == 1 || supersample == 2, "supersample", supersample);
     VO_VALIDATE(max_distance_m > 0, "max_distance_m", max_distance_m);
     return OkStatus();
   }
 };
 
+/// The gain a frame is rendered with: options.gain, times the draw of
+/// options.gain_jitter from `frame_seed` (the noise_seed given to RenderStereo).
+double FrameGain(const RenderOptions& options, std::uint64_t frame_seed);
+
 /// Renders the view of a pinhole camera at T_world_view (fx, fy, cx, cy,
 /// width, height of `camera`; baseline unused) into CV_8UC1. `depth` (may be
 /// null) receives CV_32F Z in metres (0 where the sky is seen) at the output
 /// size (with supersample = 2: nearest of the 2x2 sub-pixels, i.e. offset by
-/// a quarter pixel); noise uses `noise_seed`.
+/// a quarter pixel); noise uses `noise_seed`, the gain is
+/// FrameGain(options, noise_seed).
 Status RenderView(const World& world, const StereoCamera& camera,
                   const Eigen::Isometry3d& T_world_view, const RenderOptions& options,
                   std::uint64_t noise_seed, cv::Mat* image, cv::Mat* depth = nullptr);
@@ -145,7 +164,8 @@ Status RenderView(const World& world, const StereoCamera& camera,
 /// Renders the rectified stereo pair of `camera` with the left camera at
 /// T_world_cam (right camera at T_world_cam * translation(baseline, 0, 0)).
 /// frame->index/timestamp are left to the caller; left noise uses
-/// 2*noise_seed, right 2*noise_seed+1.
+/// 2*noise_seed, right 2*noise_seed+1; both views use the one gain
+/// FrameGain(options, noise_seed).
 Status RenderStereo(const World& world, const StereoCamera& camera,
                     const Eigen::Isometry3d& T_world_cam, const RenderOptions& options,
                     std::uint64_t noise_seed, StereoFrame* frame, cv::Mat* left_depth = nullptr);
@@ -160,6 +180,30 @@ World MakeRoomWorld(std::uint64_t seed = 1);
 /// the path's end.
 World MakeStreetWorld(const std::vector<Eigen::Isometry3d>& path, std::uint64_t seed = 1);
 
+// Worlds of the issue-12 scenarios ("test worlds as hard as users' data"),
+// each built around its trajectory (trajectories.h); src/sim/<name>.cpp.
+/// Town blocks along a path with 90 deg corners: facades on both sides that
+/// follow the corners (split where the street has turned 15 deg, kept >= 3 m
+/// from the inside corner's centre), ground 1.65 m below the path, parked
+/// boxes and posts along the kerbs (none in the corners), 80 m past the end.
+World MakeTownWorld(const std::vector<Eigen::Isometry3d>& path, std::uint64_t seed = 1);
+/// A three-lane highway around its centre line (`road_centre`, as returned by
+/// HighwayTrajectory): textured ground, asphalt with lane markings, 0.9 m
+/// concrete barriers at +-8 m, and beyond them, in stretches, tree rows, noise
+/// walls and buildings at 10-25 m plus an overpass every 250-400 m, so that
+/// every view has structure at 5-60 m; 250 m past the end.
+World MakeHighwayWorld(const std::vector<Eigen::Isometry3d>& road_centre,
+                       std::uint64_t seed = 1);
+/// Mars-like terrain around a rover path (camera 1.4 m above the ground at
+/// y = +1.4): 2.5 m ground tiles tilted by up to 2 deg within 30 m of the path
+/// over a flat base, scattered rocks (boxes of 0.1-1 m, none under the camera
+/// path), outcrops of 2-6 m at 8-40 m and a ring of ridges at 70-90 m.
+World MakeRoverWorld(const std::vector<Eigen::Isometry3d>& path, std::uint64_t seed = 1);
+/// A 9 x 10 x 3.5 m lab for HandheldTrajectory (EuRoC Vicon-room-like):
+/// x in [-4.5, 4.5], z in [-2.6, 7.4], floor y = +1.45, ceiling y = -2.05,
+/// posters on the walls, furniture along the walls and a column at (0, 2.4).
+World MakeLabWorld(std::uint64_t seed = 1);
+
 /// A simulated sequence: scene, camera, poses.
 struct Scenario {
   std::string name;
@@ -169,10 +213,14 @@ struct Scenario {
   double frame_interval_s = 0.1;
 };
 /// Names accepted by MakeScenario: still rotate90 forward sideways free
-/// johansson6 drive.
+/// johansson6 drive town highway rover handheld.
 std::vector<std::string> ScenarioNames();
-/// frames < 0: the scenario's default length; drive uses KittiLikeCamera and
-/// the street, the others DefaultTestCamera and the room.
+/// frames < 0: the scenario's default length; `seed` changes the trajectory
+/// details and the scene. drive: KittiLikeCamera, the street, 10 Hz; the
+/// Johansson scenarios: DefaultTestCamera, the room, 10 Hz. Issue 12:
+/// town: KittiLikeCamera, MakeTownWorld, 10 Hz; highway: KittiLikeCamera,
+/// MakeHighwayWorld, 10 Hz; rover: NavcamLikeCamera, MakeRoverWorld, 1 Hz
+/// (frame_interval_s = 1); handheld: EurocLikeCamera, MakeLabWorld, 20 Hz.
 StatusOr<Scenario> MakeScenario(const std::string& name, int frames = -1,
                                 std::uint64_t seed = 1);
 
