@@ -7,6 +7,8 @@
 #include "vo/detector/fast_grid.h"
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <array>
 #include <cmath>
 #include <unordered_map>
@@ -68,6 +70,8 @@ class FastGridDetector final : public Detector, public FastGridDetectorState {
   void WriteOptions(cv::FileStorage* fs) const override { vo::WriteOptions(options_, fs); }
   bool ProducesDescriptors() const override { return brief_ != nullptr; }
   void Reset() override {
+    level_ = -1;
+    pending_ = 0;
     for (SideState& s : sides_) {
       s.size = cv::Size();
       s.thresholds.assign(options_.grid_rows * options_.grid_cols, options_.initial_threshold);
@@ -99,9 +103,66 @@ class FastGridDetector final : public Detector, public FastGridDetectorState {
     }
   }
 
+  int RequiredPyramidLevels() const override {
+    return (options_.detect_level < 0 ? options_.max_level : options_.detect_level) + 1;
+  }
+  int detect_level() const override { return level_; }
+
+  // Mean absolute first difference (x and y) over every 4th row.
+  static double MeanAbsDifference(const cv::Mat& img) {
+    double sum = 0.0;
+    long n = 0;
+    for (int y = 0; y + 1 < img.rows; y += 4) {
+      const std::uint8_t* r0 = img.ptr<std::uint8_t>(y);
+      const std::uint8_t* r1 = img.ptr<std::uint8_t>(y + 1);
+      for (int x = 0; x + 1 < img.cols; ++x) {
+        sum += std::abs(r0[x + 1] - r0[x]) + std::abs(r1[x] - r0[x]);
+        n += 2;
+      }
+    }
+    return n > 0 ? sum / static_cast<double>(n) : 0.0;
+  }
+
+  // detect_level "auto" (header): the level the left image asks for.
+  int MeasuredLevel(const std::vector<cv::Mat>& pyramid) const {
+    const int top = std::min<int>(options_.max_level, static_cast<int>(pyramid.size()) - 1);
+    int level = 0;
+    double g = MeanAbsDifference(pyramid[0]);
+    while (level < top) {
+      const double g_up = MeanAbsDifference(pyramid[static_cast<std::size_t>(level + 1)]);
+      if (!(g > 0.0) || g_up / g <= options_.auto_blur_ratio) break;
+      ++level;
+      g = g_up;
+    }
+    return level;
+  }
+
+  void ChooseLevel(const std::vector<cv::Mat>& pyramid) {
+    if (options_.detect_level >= 0) {
+      level_ = options_.detect_level;
+      return;
+    }
+    const int m = MeasuredLevel(pyramid);
+    if (level_ < 0) {
+      level_ = m;  // first frame
+    } else if (m == level_) {
+      pending_ = 0;
+    } else if (++pending_ >= 3) {  // sticky: a change needs 3 frames that agree
+      level_ = m;
+      pending_ = 0;
+    }
+  }
+
   Status DoDetect(const std::vector<cv::Mat>& pyramid, ImageSide side,
-                  const std::vector<Feature2D>& retained, FeatureSet* out) override {
-    const cv::Mat& image = pyramid[0];
+                  const std::vector<Feature2D>& retained_level0, FeatureSet* out) override {
+    if (side == ImageSide::kLeft || level_ < 0) ChooseLevel(pyramid);
+    const int L = std::min<int>(level_, static_cast<int>(pyramid.size()) - 1);
+    const cv::Mat& image = pyramid[static_cast<std::size_t>(L)];
+    const double scale = std::ldexp(1.0, -L);
+    std::vector<Feature2D> retained = retained_level0;
+    if (L > 0) {
+      for (Feature2D& f : retained) f.uv = ((f.uv.array() + 0.5) * scale - 0.5).matrix();
+    }
     SideState& st = sides_[static_cast<int>(side) & 1];
     if (st.size != image.size()) {  // new sequence geometry: restart adaptation
       st.size = image.size();
@@ -114,7 +175,7 @@ class FastGridDetector final : public Detector, public FastGridDetectorState {
     if (x_hi - x_lo < options_.grid_cols || y_hi - y_lo < options_.grid_rows) {
       return OkStatus();  // image too small for the border: nothing to detect
     }
-    const RetainedIndex index(retained, options_.min_distance);
+    const RetainedIndex index(retained, options_.min_distance * scale);
     std::vector<Feature2D> all;
     std::vector<cv::KeyPoint> kps;
     constexpr int kMargin = 4;  // FAST skips 3 px at ROI edges; +1 for the 3x3 NMS
@@ -183,11 +244,20 @@ class FastGridDetector final : public Detector, public FastGridDetectorState {
     if (brief_) {
       VO_RETURN_IF_ERROR(brief_->Compute(image, &out->features, &out->descriptors));
     }
+    if (L > 0) {
+      const double up = std::ldexp(1.0, L);
+      for (Feature2D& f : out->features) {
+        f.uv = ((f.uv.array() + 0.5) * up - 0.5).matrix();
+        f.covariance *= up * up;
+      }
+    }
     return OkStatus();
   }
 
   FastGridOptions options_;
   std::unique_ptr<BriefExtractor> brief_;
+  int level_ = -1;   // detection level in use (-1: not chosen yet)
+  int pending_ = 0;  // frames in a row whose measure asked for another level
   std::array<SideState, 2> sides_;
 };
 

@@ -37,6 +37,14 @@ using Vector4d = Eigen::Vector4d;
 // A Gauss-Newton step smaller than this that cannot lower the cost at all
 // (even when halved 9 times) means the cost is flat to rounding: converged.
 constexpr double kRoundingFloorStep = 1e-4;
+// The smallest trial step (1/512 of Gauss-Newton's) changes the cost by at
+// most 1e-5 relative: the fit sits at the bottom of a flat valley, whatever
+// the step's length (issue 12: on a town corner best.yaml's fit reached
+// cost 4345.188 at iteration 11, and a 4e-4 step gave 4345.193; it was
+// reported as diverging and the frame failed).
+inline bool FlatToRounding(double c0, double c1) {
+  return std::isfinite(c1) && std::abs(c1 - c0) <= 1e-5 * std::abs(c0);
+}
 
 // Stereo projection (camera.h): (uL, vL, uR, vR) of a point in the left camera.
 Vector4d Project(const StereoCamera& c, const Eigen::Vector3d& X) {
@@ -185,7 +193,7 @@ bool MlSolver::Refine3d(const motion3d::PointPairs& pairs, Eigen::Matrix3d* R,
     if (!(c1 <= c0 * (1.0 + 1e-12) + 1e-300)) {
       // No descent along a descent direction even for 1/512 of the step: we
       // are at the optimum to rounding, provided the step is already small.
-      if (StepSize(d, *T) < kRoundingFloorStep) break;
+      if (StepSize(d, *T) < kRoundingFloorStep || FlatToRounding(c0, c1)) break;
       std::ostringstream os;
       os << "cost does not decrease (diverging): cost " << c0 << " -> " << c1 << " step "
          << StepSize(d, *T) << " at iteration " << it;
@@ -259,6 +267,19 @@ bool PrepareReprojection(const MotionProblem& problem, const motion3d::PointPair
     }
   }
   return true;
+}
+
+// A point's back-substituted Gauss-Newton update, unless it would take the
+// point behind either camera (a far point's depth is weakly constrained, so
+// its linearised update can overshoot through infinity): then the point keeps
+// its value for this trial step, and the line search sees a finite cost
+// (issue 12: a converging best.yaml fit reported "diverging" on a town
+// corner, cost -> inf at a 4e-4 step).
+Eigen::Vector3d UpdatedPoint(const Eigen::Vector3d& X, const Eigen::Vector3d& dx,
+                             const Eigen::Matrix3d& R, const Eigen::Vector3d& T) {
+  const Eigen::Vector3d X1 = X - dx;
+  if (X1.allFinite() && X1.z() > 0.0 && (R * X1 + T).z() > 0.0) return X1;
+  return X;
 }
 
 double CostReproj(const StereoCamera& cam, const std::vector<ReprojPoint>& pts,
@@ -387,14 +408,15 @@ bool MlSolver::RefineReprojection(const MotionProblem& problem,
       R1 = NearestRotation(ExpSO3(ds.head<3>()) * *R);
       T1 = *T + ds.tail<3>();
       for (std::size_t i = 0; i < X.size(); ++i) {
-        X1[i] = X[i] - Hxx_inv[i] * (gx[i] + Hmx[i].transpose() * d) * scale;
+        X1[i] = UpdatedPoint(X[i], Hxx_inv[i] * (gx[i] + Hmx[i].transpose() * d) * scale, R1, T1);
       }
       c1 = CostReproj(cam, pts, R1, T1, X1);
       if (c1 <= c0 * (1.0 + 1e-12) + 1e-300) break;
     }
     if (!(c1 <= c0 * (1.0 + 1e-12) + 1e-300)) {
-      if (StepSize(d, *T) < kRoundingFloorStep) break;
+      if (StepSize(d, *T) < kRoundingFloorStep || FlatToRounding(c0, c1)) break;
       std::ostringstream os;
+      os.precision(10);
       os << "reprojection cost does not decrease (diverging): cost " << c0 << " -> " << c1
          << " step " << StepSize(d, *T) << " at iteration " << it;
       *reason = os.str();
@@ -521,15 +543,16 @@ bool MlSolver::RefineReprojectionOffset(const MotionProblem& problem,
       T1 = *T + ds.segment<3>(3);
       delta1 = *delta + ds(6);
       for (std::size_t i = 0; i < X.size(); ++i) {
-        X1[i] = X[i] - Hxx_inv[i] * (gx[i] + Hmx[i].transpose() * d) * scale;
+        X1[i] = UpdatedPoint(X[i], Hxx_inv[i] * (gx[i] + Hmx[i].transpose() * d) * scale, R1, T1);
       }
       c1 = total(R1, T1, X1, delta1);
       if (c1 <= c0 * (1.0 + 1e-12) + 1e-300) break;
     }
     const Vector6d dm = d.head<6>();
     if (!(c1 <= c0 * (1.0 + 1e-12) + 1e-300)) {
-      if (StepSize(dm, *T) < kRoundingFloorStep) break;
+      if (StepSize(dm, *T) < kRoundingFloorStep || FlatToRounding(c0, c1)) break;
       std::ostringstream os;
+      os.precision(10);
       os << "reprojection cost does not decrease (diverging): cost " << c0 << " -> " << c1
          << " step " << StepSize(dm, *T) << " at iteration " << it;
       *reason = os.str();

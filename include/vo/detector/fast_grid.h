@@ -38,6 +38,18 @@ struct FastGridOptions {
   int brief_patch_size = 48;      ///< see BriefOptions::patch_size
   double brief_sigma = 2.0;       ///< see BriefOptions::smoothing_sigma
   int brief_seed = 12345;         ///< see BriefOptions::seed
+  /// Pyramid level the corners are detected and described at (not in the
+  /// thesis; issue 12, blurred images). 0 = full resolution (the thesis);
+  /// -1 = "auto": the finest level whose image is not oversampled, from the
+  /// left image's blur measure q = g(L+1) / g(L) (g: mean absolute first
+  /// difference at level L; ~1.3-1.6 for a sharp image, -> 2 as the blur
+  /// grows), up while q > auto_blur_ratio, at most max_level; the level
+  /// changes only after 3 frames that agree, and the right image uses the
+  /// left's. Positions are returned in level-0 pixels with their covariance
+  /// scaled by 4^L.
+  int detect_level = 0;           ///< [-1, 3]
+  int max_level = 2;              ///< auto's highest level, [1, 3]
+  double auto_blur_ratio = 1.8;   ///< (1, 2)
 
   template <class V>
   void ForEachField(V& v) {
@@ -59,6 +71,9 @@ struct FastGridOptions {
     v("brief_patch_size", brief_patch_size);
     v("brief_sigma", brief_sigma);
     v("brief_seed", brief_seed);
+    v("detect_level", detect_level);
+    v("max_level", max_level);
+    v("auto_blur_ratio", auto_blur_ratio);
   }
   Status Validate() const {
     VO_VALIDATE(grid_rows >= 1 && grid_rows <= 64, "grid_rows", grid_rows);
@@ -78,6 +93,9 @@ struct FastGridOptions {
     VO_VALIDATE(border >= 3, "border", border);
     VO_VALIDATE(min_distance >= 0.0, "min_distance", min_distance);
     VO_VALIDATE(descriptor == "brief" || descriptor == "none", "descriptor", descriptor);
+    VO_VALIDATE(detect_level >= -1 && detect_level <= 3, "detect_level", detect_level);
+    VO_VALIDATE(max_level >= 1 && max_level <= 3, "max_level", max_level);
+    VO_VALIDATE(auto_blur_ratio > 1.0 && auto_blur_ratio < 2.0, "auto_blur_ratio", auto_blur_ratio);
     BriefOptions b;
     b.patch_size = brief_patch_size;
     b.smoothing_sigma = brief_sigma;
@@ -97,6 +115,8 @@ class FastGridDetectorState {
   /// Current threshold of sub-frame (row, col) for `side` (the one the NEXT
   /// Detect() uses).
   virtual double threshold(ImageSide side, int row, int col) const = 0;
+  /// Pyramid level of the last detection (-1 before the first).
+  virtual int detect_level() const = 0;
   /// Raw FAST detections per sub-frame in the last Detect() of `side`
   /// (row-major, grid_rows * grid_cols entries; empty before the first call).
   virtual const std::vector<int>& last_cell_counts(ImageSide side) const = 0;
