@@ -66,11 +66,12 @@ struct PipelineOptions {
   /// image motion, zero motion, the last motion with doubled spread) and the
   /// one with the most pre-fit inliers wins; a failed frame is re-detected
   /// from scratch; and a motion farther than hypothesis_gate (squared
-  /// Mahalanobis distance, 6 dof) from every hypothesis with fewer than
+  /// Mahalanobis distance, 6 dof) from every motion the platform can have
+  /// made (prior or constant velocity, image-motion rotation) with fewer than
   /// weak_support_inliers inliers fails. false: the pre-issue-12 behaviour.
   bool acquisition = true;
   double acquire_ratio = 0.5;      ///< [0, 1]
-  double hypothesis_gate = 22.46;  ///< chi^2_6 at 0.999, > 0
+  double hypothesis_gate = 16.81;  ///< chi^2_6 at 0.99, > 0
   int weak_support_inliers = 20;   ///< >= 0
   /// After the fit, when the median distance between where the tracked
   /// hypothesis and the fitted motion put the inlier points exceeds

@@ -37,13 +37,16 @@ using Vector4d = Eigen::Vector4d;
 // A Gauss-Newton step smaller than this that cannot lower the cost at all
 // (even when halved 9 times) means the cost is flat to rounding: converged.
 constexpr double kRoundingFloorStep = 1e-4;
-// The smallest trial step (1/512 of Gauss-Newton's) changes the cost by at
-// most 1e-5 relative: the fit sits at the bottom of a flat valley, whatever
-// the step's length (issue 12: on a town corner best.yaml's fit reached
-// cost 4345.188 at iteration 11, and a 4e-4 step gave 4345.193; it was
-// reported as diverging and the frame failed).
-inline bool FlatToRounding(double c0, double c1) {
-  return std::isfinite(c1) && std::abs(c1 - c0) <= 1e-5 * std::abs(c0);
+// No trial step (down to 1/512 of Gauss-Newton's) lowers the cost, but the
+// cost is flat to 1e-4 relative and the step below 10x the rounding floor:
+// the fit sits at the bottom of a flat valley, where the linearisation no
+// longer predicts the last digits (issue 12: on a town corner best.yaml's
+// fit reached cost 4345.188 at iteration 11 and a 4e-4 step gave 4345.193;
+// on KITTI-06 at 3x speed 21078.56 -> 21079.60 at a 2.4e-4 step; both were
+// reported as diverging and the frames failed).
+inline bool FlatToRounding(double c0, double c1, double step) {
+  return std::isfinite(c1) && std::abs(c1 - c0) <= 1e-4 * std::abs(c0) &&
+         step < 10.0 * kRoundingFloorStep;
 }
 
 // Stereo projection (camera.h): (uL, vL, uR, vR) of a point in the left camera.
@@ -193,7 +196,7 @@ bool MlSolver::Refine3d(const motion3d::PointPairs& pairs, Eigen::Matrix3d* R,
     if (!(c1 <= c0 * (1.0 + 1e-12) + 1e-300)) {
       // No descent along a descent direction even for 1/512 of the step: we
       // are at the optimum to rounding, provided the step is already small.
-      if (StepSize(d, *T) < kRoundingFloorStep || FlatToRounding(c0, c1)) break;
+      if (StepSize(d, *T) < kRoundingFloorStep || FlatToRounding(c0, c1, StepSize(d, *T))) break;
       std::ostringstream os;
       os << "cost does not decrease (diverging): cost " << c0 << " -> " << c1 << " step "
          << StepSize(d, *T) << " at iteration " << it;
@@ -414,7 +417,7 @@ bool MlSolver::RefineReprojection(const MotionProblem& problem,
       if (c1 <= c0 * (1.0 + 1e-12) + 1e-300) break;
     }
     if (!(c1 <= c0 * (1.0 + 1e-12) + 1e-300)) {
-      if (StepSize(d, *T) < kRoundingFloorStep || FlatToRounding(c0, c1)) break;
+      if (StepSize(d, *T) < kRoundingFloorStep || FlatToRounding(c0, c1, StepSize(d, *T))) break;
       std::ostringstream os;
       os.precision(10);
       os << "reprojection cost does not decrease (diverging): cost " << c0 << " -> " << c1
@@ -550,7 +553,7 @@ bool MlSolver::RefineReprojectionOffset(const MotionProblem& problem,
     }
     const Vector6d dm = d.head<6>();
     if (!(c1 <= c0 * (1.0 + 1e-12) + 1e-300)) {
-      if (StepSize(dm, *T) < kRoundingFloorStep || FlatToRounding(c0, c1)) break;
+      if (StepSize(dm, *T) < kRoundingFloorStep || FlatToRounding(c0, c1, StepSize(dm, *T))) break;
       std::ostringstream os;
       os.precision(10);
       os << "reprojection cost does not decrease (diverging): cost " << c0 << " -> " << c1

@@ -34,10 +34,19 @@ bool SameMotion(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
 
 }  // namespace
 
+Eigen::Isometry3d MotionPredictor::LastMotionScaled() const {
+  if (!(dt_ > 0.0 && last_dt_ > 0.0) || dt_ == last_dt_) return last_;
+  const double s = std::min(10.0, dt_ / last_dt_);
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = ExpSO3(s * LogSO3(last_.linear()));
+  T.translation() = s * last_.translation();
+  return T;
+}
+
 MotionHypothesis MotionPredictor::ConstantVelocity(double scale) const {
   MotionHypothesis h;
   h.source = PredictionSource::kConstantVelocity;
-  h.T_prev_curr = last_;
+  h.T_prev_curr = LastMotionScaled();
   h.covariance = Spread(kCvRotation * scale, kCvRotation * scale, kCvRotation * scale,
                         kCvTranslation * scale);
   return h;
@@ -66,22 +75,47 @@ bool MotionPredictor::Primary(const MotionPrior& prior, MotionHypothesis* h) con
   return true;
 }
 
+MotionHypothesis MotionPredictor::ImageMotion(const ImageShift& shift,
+                                              const StereoCamera& camera) const {
+  MotionHypothesis h;
+  h.source = PredictionSource::kImageMotion;
+  h.T_prev_curr.linear() = RotationFromImageShift(shift.shift_px, camera);
+  if (has_last_) {
+    h.T_prev_curr.translation() = LastMotionScaled().translation();
+    h.covariance = Spread(0.02, 0.02, 0.05, kCvTranslation);
+  } else {
+    h.covariance = Spread(0.02, 0.02, 0.05, 1.5);
+  }
+  return h;
+}
+
+std::vector<MotionHypothesis> MotionPredictor::Plausible(const MotionPrior& prior,
+                                                         const ImageShift& shift,
+                                                         const StereoCamera& camera) const {
+  std::vector<MotionHypothesis> out;
+  MotionHypothesis h;
+  if (prior.valid && !prior.rotation_only) {
+    h.source = PredictionSource::kPrior;
+    h.T_prev_curr = prior.T_prev_curr;
+    h.covariance = prior.covariance;
+    out.push_back(h);
+  }
+  if (has_last_) out.push_back(ConstantVelocity(1.0));
+  if (shift.valid) out.push_back(ImageMotion(shift, camera));
+  if (!has_last_) {
+    h.source = PredictionSource::kZeroMotion;
+    h.T_prev_curr.setIdentity();
+    h.covariance = Spread(0.1, 0.1, 0.1, 1.5);
+    out.push_back(h);
+  }
+  return out;
+}
+
 std::vector<MotionHypothesis> MotionPredictor::Alternates(
     const ImageShift& shift, const StereoCamera& camera,
     const std::vector<MotionHypothesis>& tried) const {
   std::vector<MotionHypothesis> all;
-  if (shift.valid) {
-    MotionHypothesis h;
-    h.source = PredictionSource::kImageMotion;
-    h.T_prev_curr.linear() = RotationFromImageShift(shift.shift_px, camera);
-    if (has_last_) {
-      h.T_prev_curr.translation() = last_.translation();
-      h.covariance = Spread(0.02, 0.02, 0.05, kCvTranslation);
-    } else {
-      h.covariance = Spread(0.02, 0.02, 0.05, 1.5);
-    }
-    all.push_back(h);
-  }
+  if (shift.valid) all.push_back(ImageMotion(shift, camera));
   MotionHypothesis zero;
   zero.source = PredictionSource::kZeroMotion;
   zero.covariance = Spread(0.1, 0.1, 0.1, 1.5);
@@ -105,6 +139,7 @@ bool MotionPredictor::Accept(int prefit_inliers) const {
 
 void MotionPredictor::OnSuccess(const Eigen::Isometry3d& motion, int prefit_inliers) {
   last_ = motion;
+  last_dt_ = dt_;
   has_last_ = true;
   lost_ = false;
   reference_inliers_ = prefit_inliers;
@@ -119,7 +154,7 @@ Eigen::Isometry3d MotionPredictor::Fallback(const MotionPrior& prior, std::strin
   }
   if (fb == "constant_velocity" && has_last_) {
     *name = fb;
-    return last_;
+    return LastMotionScaled();
   }
   *name = "identity";
   return Eigen::Isometry3d::Identity();
@@ -130,6 +165,7 @@ void MotionPredictor::Reset() {
   lost_ = false;
   last_.setIdentity();
   reference_inliers_ = 0;
+  dt_ = last_dt_ = 0.0;
 }
 
 double MinHypothesisDistance2(const std::vector<MotionHypothesis>& hypotheses,

@@ -32,16 +32,29 @@ struct MotionHypothesis {
 class MotionPredictor {
  public:
   void Configure(const PipelineOptions& options) { options_ = options; }
+  /// The time since the previous frame (s; <= 0 or non-finite: unknown).
+  /// Constant velocity is a velocity: the last motion is scaled by the ratio
+  /// of this interval to the last good frame's, so dropped frames and jittery
+  /// clocks keep the prediction right.
+  void BeginFrame(double dt) { dt_ = dt; }
   /// The primary hypothesis; false when there is none (lost, or first
   /// motion after a failure: acquire from the alternates).
   bool Primary(const MotionPrior& prior, MotionHypothesis* h) const;
   /// The alternates, without those that repeat `tried`.
   std::vector<MotionHypothesis> Alternates(const ImageShift& shift, const StereoCamera& camera,
                                            const std::vector<MotionHypothesis>& tried) const;
+  /// The motions a real platform can have made this frame, for the
+  /// plausibility gate: the prior or the constant-velocity motion, the
+  /// image-motion rotation, and zero motion only while nothing is known of
+  /// the motion (before the first good frame).
+  std::vector<MotionHypothesis> Plausible(const MotionPrior& prior, const ImageShift& shift,
+                                          const StereoCamera& camera) const;
   /// True when the primary's pre-fit inliers are enough to skip alternates.
   bool Accept(int prefit_inliers) const;
   void OnSuccess(const Eigen::Isometry3d& motion, int prefit_inliers);
   void OnFailure() { lost_ = true; }
+  /// True once a frame has succeeded (a last good motion is known).
+  bool has_history() const { return has_last_; }
   /// The motion reported and integrated for a failed frame, and its name
   /// ("prior", "constant_velocity", "identity").
   Eigen::Isometry3d Fallback(const MotionPrior& prior, std::string* name) const;
@@ -49,7 +62,10 @@ class MotionPredictor {
 
  private:
   MotionHypothesis ConstantVelocity(double scale) const;
+  MotionHypothesis ImageMotion(const ImageShift& shift, const StereoCamera& camera) const;
+  Eigen::Isometry3d LastMotionScaled() const;
   PipelineOptions options_;
+  double dt_ = 0.0, last_dt_ = 0.0;
   bool has_last_ = false;
   bool lost_ = false;
   Eigen::Isometry3d last_ = Eigen::Isometry3d::Identity();

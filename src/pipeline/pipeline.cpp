@@ -105,6 +105,7 @@ struct Pipeline::Impl {
   internal::ImageMotionEstimator image_motion;
 
   bool has_prev = false;
+  bool last_success = false;  ///< the previous frame succeeded
   Eigen::Isometry3d T_world_curr = Eigen::Isometry3d::Identity();
 
   // Per-frame working state (members so their buffers are reused).
@@ -125,6 +126,7 @@ struct Pipeline::Impl {
 
   StatusOr<MotionResult> Process(const std::vector<StereoFrame>& frames);
   std::string FrozenCamera(const std::vector<StereoFrame>& frames) const;
+  bool DuplicatePair(const std::vector<StereoFrame>& frames) const;
   MotionResult Bootstrap(internal::Clock::time_point t_frame);
   const internal::ImageShift& Shift();
   int AttemptAll(const internal::MotionHypothesis& h, std::vector<internal::TrackAttempt>* attempts);
@@ -134,12 +136,13 @@ struct Pipeline::Impl {
   double PredictionGapPx() const;
   bool Retrack(const MotionPrior& prior, MotionResult* result);
   Status CommitAll(MotionResult* result);
-  Status CheckPlausible(int inliers);
+  Status CheckPlausible(const MotionPrior& prior, int inliers);
   void RefineModels();
   void Integrate(MotionResult* result, internal::Clock::time_point t_frame);
   void Reset() {
     for (internal::HeadFrontEnd& h : heads) h.Reset();
     has_prev = false;
+    last_success = false;
     T_world_curr.setIdentity();
     predictor.Reset();
     for (auto& s : solvers) s->Reset();
@@ -179,6 +182,19 @@ double ChangedPixels(const cv::Mat& a, const cv::Mat& b) {
 
 }  // namespace
 
+bool Pipeline::Impl::DuplicatePair(const std::vector<StereoFrame>& frames) const {
+  if (!has_prev) return false;
+  for (std::size_t k = 0; k < heads.size(); ++k) {
+    const internal::HeadFrontEnd& h = heads[k];
+    if (h.prev.left_pyramid.empty() || h.prev.right_pyramid.empty()) return false;
+    if (cv::norm(frames[k].left, h.prev.left(), cv::NORM_INF) != 0.0 ||
+        cv::norm(frames[k].right, h.prev.right(), cv::NORM_INF) != 0.0) {
+      return false;
+    }
+  }
+  return true;
+}
+
 std::string Pipeline::Impl::FrozenCamera(const std::vector<StereoFrame>& frames) const {
   // A camera that repeats its previous image while its partner's image
   // changed is frozen: its stereo geometry is wrong, so the frame fails and
@@ -217,6 +233,7 @@ MotionResult Pipeline::Impl::Bootstrap(internal::Clock::time_point t_frame) {
   result.T_world_curr = T_world_curr;
   result.total_ms = internal::MsSince(t_frame);
   has_prev = true;
+  last_success = true;
   return result;
 }
 
@@ -409,15 +426,16 @@ Status Pipeline::Impl::CommitAll(MotionResult* result) {
   return OkStatus();
 }
 
-Status Pipeline::Impl::CheckPlausible(int inliers) {
-  // Issue 12, "no confident wrong answer": a motion far from every hypothesis
-  // (beyond hypothesis_gate in squared Mahalanobis distance, the untried
-  // alternates included) that few inliers support is more likely a
-  // consistent set of mismatches than the truth. A well-supported surprise is
-  // accepted.
+Status Pipeline::Impl::CheckPlausible(const MotionPrior& prior, int inliers) {
+  // Issue 12, "no confident wrong answer": a motion far from every motion the
+  // platform can plausibly have made (beyond hypothesis_gate in squared
+  // Mahalanobis distance from the prior or constant velocity and from the
+  // image-motion rotation; MotionPredictor::Plausible) that few inliers
+  // support is more likely a consistent set of mismatches than the truth. A
+  // well-supported surprise is accepted.
   if (!options.acquisition || inliers >= options.weak_support_inliers) return OkStatus();
-  std::vector<internal::MotionHypothesis> all = w.hypotheses;
-  for (const auto& h : predictor.Alternates(Shift(), heads.front().camera, all)) all.push_back(h);
+  const std::vector<internal::MotionHypothesis> all =
+      predictor.Plausible(prior, Shift(), heads.front().camera);
   const double d2 = internal::MinHypothesisDistance2(all, w.estimate.T_prev_curr,
                                                      w.estimate.covariance,
                                                      w.estimate.covariance_valid);
@@ -468,7 +486,21 @@ StatusOr<MotionResult> Pipeline::Impl::Process(const std::vector<StereoFrame>& f
   }
   const StereoFrame& frame = frames.front();
   const auto t_frame = internal::Clock::now();
+  if (last_success && DuplicatePair(frames)) {
+    // Every image repeats the previous, successful pair bit for bit (a
+    // duplicated frame in the stream, or a noise-free camera at rest): the
+    // motion is zero and the frame adds nothing. The state is left as it is, so the next frame is
+    // measured from the last distinct one, over the whole interval.
+    MotionResult dup;
+    dup.frame_index = frame.index;
+    dup.success = true;
+    dup.covariance_valid = false;
+    dup.T_world_curr = T_world_curr;
+    dup.total_ms = internal::MsSince(t_frame);
+    return dup;
+  }
   const std::string frozen = FrozenCamera(frames);
+  predictor.BeginFrame(has_prev ? frame.timestamp - heads.front().prev.timestamp : 0.0);
   for (std::size_t k = 0; k < heads.size(); ++k) heads[k].BeginFrame(frames[k]);
   if (!has_prev) {
     MotionResult first = Bootstrap(t_frame);
@@ -496,7 +528,7 @@ StatusOr<MotionResult> Pipeline::Impl::Process(const std::vector<StereoFrame>& f
     if (failure.ok()) failure = st;
   }
   const int n_inliers = CountInliers(w.inlier);
-  if (failure.ok()) failure = CheckPlausible(n_inliers);
+  if (failure.ok()) failure = CheckPlausible(frame.prior, n_inliers);
 
   if (failure.ok()) {
     result.success = true;
@@ -525,6 +557,7 @@ StatusOr<MotionResult> Pipeline::Impl::Process(const std::vector<StereoFrame>& f
       }
     }
   }
+  last_success = result.success;
   Integrate(&result, t_frame);
   return result;
 }
