@@ -122,9 +122,20 @@ struct Pipeline::Impl {
     PredictionSource tracked_source = PredictionSource::kZeroMotion;  ///< winner
     bool retracked = false;  ///< the best attempt tracked around a fitted motion
     Eigen::Isometry3d tracked_motion = Eigen::Isometry3d::Identity();
+    void Clear() {
+      hypotheses.clear();
+      best.clear();
+      best_inliers = -1;
+      have_shift = false;
+      retracked = false;
+    }
   } w;
 
   StatusOr<MotionResult> Process(const std::vector<StereoFrame>& frames);
+  Status ValidateFrames(const std::vector<StereoFrame>& frames) const;
+  MotionResult Duplicate(const StereoFrame& frame, internal::Clock::time_point t_frame) const;
+  void Succeed(MotionResult* result);
+  void Fail(const Status& failure, const MotionPrior& prior, bool frozen, MotionResult* result);
   std::string FrozenCamera(const std::vector<StereoFrame>& frames) const;
   bool DuplicatePair(const std::vector<StereoFrame>& frames) const;
   MotionResult Bootstrap(internal::Clock::time_point t_frame);
@@ -472,7 +483,7 @@ void Pipeline::Impl::Integrate(MotionResult* result, internal::Clock::time_point
   for (internal::HeadFrontEnd& h : heads) h.EndFrame();
 }
 
-StatusOr<MotionResult> Pipeline::Impl::Process(const std::vector<StereoFrame>& frames) {
+Status Pipeline::Impl::ValidateFrames(const std::vector<StereoFrame>& frames) const {
   if (frames.size() != heads.size()) {
     return InvalidArgumentError("the pipeline has " + std::to_string(heads.size()) +
                                 " stereo heads but " + std::to_string(frames.size()) +
@@ -484,21 +495,61 @@ StatusOr<MotionResult> Pipeline::Impl::Process(const std::vector<StereoFrame>& f
     VO_RETURN_IF_ERROR(heads[k].camera.ValidateImages(frames[k].left, frames[k].right)
                            .WithContext(what));
   }
+  return OkStatus();
+}
+
+MotionResult Pipeline::Impl::Duplicate(const StereoFrame& frame,
+                                       internal::Clock::time_point t_frame) const {
+  // Every image repeats the previous, successful pair bit for bit (a
+  // duplicated frame in the stream, or a noise-free camera at rest): the
+  // motion is zero and the frame adds nothing. The state is left as it is,
+  // so the next frame is measured from the last distinct one, over the
+  // whole interval.
+  MotionResult dup;
+  dup.frame_index = frame.index;
+  dup.success = true;
+  dup.covariance_valid = false;
+  dup.T_world_curr = T_world_curr;
+  dup.total_ms = internal::MsSince(t_frame);
+  return dup;
+}
+
+void Pipeline::Impl::Succeed(MotionResult* result) {
+  result->success = true;
+  result->T_prev_curr = w.estimate.T_prev_curr;
+  result->covariance = w.estimate.covariance;
+  result->covariance_valid = w.estimate.covariance_valid;
+  result->num_inliers = CountInliers(w.inlier);
+  predictor.OnSuccess(w.estimate.T_prev_curr, result->prediction_inliers);
+  if (options.model_refinement) RefineModels();
+}
+
+void Pipeline::Impl::Fail(const Status& failure, const MotionPrior& prior, bool frozen,
+                          MotionResult* result) {
+  // Losing track is data, not an error: report it, use the fallback motion.
+  result->success = false;
+  result->failure_reason = failure.message();
+  result->covariance_valid = false;
+  result->num_inliers = 0;
+  result->T_prev_curr = predictor.Fallback(prior, &result->fallback);
+  predictor.OnFailure();
+  if (frozen) {
+    // No features on a frozen frame: nothing is carried to the next one.
+    for (internal::HeadFrontEnd& h : heads) h.curr.ClearFeatures();
+  } else if (options.acquisition) {
+    // Recovery: the next frame tracks from a full, fresh feature set of this
+    // frame, not from the tracks that just failed.
+    for (internal::HeadFrontEnd& h : heads) {
+      if (h.tracker->mode() == TrackerMode::kTrackIntoLeft) (void)h.Bootstrap(&result->stages);
+    }
+  }
+}
+
+StatusOr<MotionResult> Pipeline::Impl::Process(const std::vector<StereoFrame>& frames) {
+  VO_RETURN_IF_ERROR(ValidateFrames(frames));
   const StereoFrame& frame = frames.front();
   const auto t_frame = internal::Clock::now();
-  if (last_success && DuplicatePair(frames)) {
-    // Every image repeats the previous, successful pair bit for bit (a
-    // duplicated frame in the stream, or a noise-free camera at rest): the
-    // motion is zero and the frame adds nothing. The state is left as it is, so the next frame is
-    // measured from the last distinct one, over the whole interval.
-    MotionResult dup;
-    dup.frame_index = frame.index;
-    dup.success = true;
-    dup.covariance_valid = false;
-    dup.T_world_curr = T_world_curr;
-    dup.total_ms = internal::MsSince(t_frame);
-    return dup;
-  }
+  if (last_success && DuplicatePair(frames)) return Duplicate(frame, t_frame);
   const std::string frozen = FrozenCamera(frames);
   predictor.BeginFrame(has_prev ? frame.timestamp - heads.front().prev.timestamp : 0.0);
   for (std::size_t k = 0; k < heads.size(); ++k) heads[k].BeginFrame(frames[k]);
@@ -511,11 +562,7 @@ StatusOr<MotionResult> Pipeline::Impl::Process(const std::vector<StereoFrame>& f
   // predict + track (Acquire) -> fuse -> fit [-> retrack] -> commit -> check -> integrate.
   MotionResult result;
   result.frame_index = frame.index;
-  w.hypotheses.clear();
-  w.best.clear();
-  w.best_inliers = -1;
-  w.have_shift = false;
-  w.retracked = false;
+  w.Clear();
   Status failure = frozen.empty() ? OkStatus() : FailedPreconditionError(frozen);
   if (failure.ok()) failure = Acquire(frame.prior, &result);
   Fuse(w.best);
@@ -527,35 +574,11 @@ StatusOr<MotionResult> Pipeline::Impl::Process(const std::vector<StereoFrame>& f
     const Status st = CommitAll(&result);
     if (failure.ok()) failure = st;
   }
-  const int n_inliers = CountInliers(w.inlier);
-  if (failure.ok()) failure = CheckPlausible(frame.prior, n_inliers);
-
+  if (failure.ok()) failure = CheckPlausible(frame.prior, CountInliers(w.inlier));
   if (failure.ok()) {
-    result.success = true;
-    result.T_prev_curr = w.estimate.T_prev_curr;
-    result.covariance = w.estimate.covariance;
-    result.covariance_valid = w.estimate.covariance_valid;
-    result.num_inliers = n_inliers;
-    predictor.OnSuccess(w.estimate.T_prev_curr, result.prediction_inliers);
-    if (options.model_refinement) RefineModels();
+    Succeed(&result);
   } else {
-    // Losing track is data, not an error: report it, use the fallback motion.
-    result.success = false;
-    result.failure_reason = failure.message();
-    result.covariance_valid = false;
-    result.num_inliers = 0;
-    result.T_prev_curr = predictor.Fallback(frame.prior, &result.fallback);
-    predictor.OnFailure();
-    if (!frozen.empty()) {
-      // No features on a frozen frame: nothing is carried to the next one.
-      for (internal::HeadFrontEnd& h : heads) h.curr.ClearFeatures();
-    } else if (options.acquisition) {
-      // Recovery: the next frame tracks from a full, fresh feature set of
-      // this frame, not from the tracks that just failed.
-      for (internal::HeadFrontEnd& h : heads) {
-        if (h.tracker->mode() == TrackerMode::kTrackIntoLeft) (void)h.Bootstrap(&result.stages);
-      }
-    }
+    Fail(failure, frame.prior, !frozen.empty(), &result);
   }
   last_success = result.success;
   Integrate(&result, t_frame);
