@@ -17,6 +17,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -40,6 +41,8 @@ struct Case {
   /// prints its figures, and the test is skipped with this reason.
   const char* open_gap;
 };
+
+void PrintTo(const Case& c, std::ostream* os) { *os << c.preset << "/" << c.scenario; }
 
 std::string Name(const ::testing::TestParamInfo<Case>& info) {
   return std::string(info.param.preset) + "_" + info.param.scenario;
