@@ -27,6 +27,13 @@ Matrix6d Spread(double rx, double ry, double rz, double t) {
   return S;
 }
 
+MotionHypothesis ZeroMotion() {
+  MotionHypothesis h;
+  h.source = PredictionSource::kZeroMotion;
+  h.covariance = Spread(0.1, 0.1, 0.1, 1.5);
+  return h;
+}
+
 bool SameMotion(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
   const Eigen::Isometry3d d = a.inverse() * b;
   return RotationAngle(d.linear()) < 0.25 * M_PI / 180.0 && d.translation().norm() < 0.1;
@@ -62,9 +69,7 @@ bool MotionPredictor::Primary(const MotionPrior& prior, MotionHypothesis* h) con
   if (options_.prediction == "constant_velocity" && has_last_ && !(lost_ && options_.acquisition)) {
     *h = ConstantVelocity(1.0);
   } else if (options_.prediction == "identity" || !options_.acquisition || !has_last_) {
-    h->source = PredictionSource::kZeroMotion;
-    h->T_prev_curr.setIdentity();
-    h->covariance = Spread(0.1, 0.1, 0.1, 1.5);
+    *h = ZeroMotion();
   } else {
     return false;  // lost: acquire
   }
@@ -103,10 +108,7 @@ std::vector<MotionHypothesis> MotionPredictor::Plausible(const MotionPrior& prio
   if (has_last_) out.push_back(ConstantVelocity(1.0));
   if (shift.valid) out.push_back(ImageMotion(shift, camera));
   if (!has_last_) {
-    h.source = PredictionSource::kZeroMotion;
-    h.T_prev_curr.setIdentity();
-    h.covariance = Spread(0.1, 0.1, 0.1, 1.5);
-    out.push_back(h);
+    out.push_back(ZeroMotion());
   }
   return out;
 }
@@ -116,10 +118,7 @@ std::vector<MotionHypothesis> MotionPredictor::Alternates(
     const std::vector<MotionHypothesis>& tried) const {
   std::vector<MotionHypothesis> all;
   if (shift.valid) all.push_back(ImageMotion(shift, camera));
-  MotionHypothesis zero;
-  zero.source = PredictionSource::kZeroMotion;
-  zero.covariance = Spread(0.1, 0.1, 0.1, 1.5);
-  all.push_back(zero);
+  all.push_back(ZeroMotion());
   if (has_last_) all.push_back(ConstantVelocity(2.0));
   std::vector<MotionHypothesis> out;
   for (const MotionHypothesis& h : all) {

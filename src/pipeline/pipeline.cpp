@@ -119,15 +119,15 @@ struct Pipeline::Impl {
     std::vector<std::uint8_t> inlier;
     std::vector<std::size_t> head_offset;
     MotionEstimate estimate;
-    PredictionSource tracked_source = PredictionSource::kZeroMotion;  ///< winner
-    bool retracked = false;  ///< the best attempt tracked around a fitted motion
+    /// The motion the best attempt was tracked under (the winning
+    /// hypothesis, or the fitted motion of an adopted retrack).
     Eigen::Isometry3d tracked_motion = Eigen::Isometry3d::Identity();
     void Clear() {
       hypotheses.clear();
       best.clear();
       best_inliers = -1;
       have_shift = false;
-      retracked = false;
+      tracked_motion.setIdentity();
     }
   } w;
 
@@ -136,8 +136,11 @@ struct Pipeline::Impl {
   MotionResult Duplicate(const StereoFrame& frame, internal::Clock::time_point t_frame) const;
   void Succeed(MotionResult* result);
   void Fail(const Status& failure, const MotionPrior& prior, bool frozen, MotionResult* result);
-  std::string FrozenCamera(const std::vector<StereoFrame>& frames) const;
-  bool DuplicatePair(const std::vector<StereoFrame>& frames) const;
+  struct Repeats {
+    bool duplicate = false;  ///< every image equals the previous frame's
+    std::string frozen;      ///< non-empty: why a camera looks frozen
+  };
+  Repeats CompareWithPrevious(const std::vector<StereoFrame>& frames) const;
   MotionResult Bootstrap(internal::Clock::time_point t_frame);
   const internal::ImageShift& Shift();
   int AttemptAll(const internal::MotionHypothesis& h, std::vector<internal::TrackAttempt>* attempts);
@@ -193,42 +196,36 @@ double ChangedPixels(const cv::Mat& a, const cv::Mat& b) {
 
 }  // namespace
 
-bool Pipeline::Impl::DuplicatePair(const std::vector<StereoFrame>& frames) const {
-  if (!has_prev) return false;
+Pipeline::Impl::Repeats Pipeline::Impl::CompareWithPrevious(
+    const std::vector<StereoFrame>& frames) const {
+  // Each image is compared with the previous one once. Every image repeated
+  // is a duplicated pair. A camera that repeats its previous image while its
+  // partner's image changed is frozen: its stereo geometry is wrong, so the
+  // frame fails and the head restarts from the next frame.
+  Repeats r;
+  if (!has_prev) return r;
+  r.duplicate = true;
   for (std::size_t k = 0; k < heads.size(); ++k) {
     const internal::HeadFrontEnd& h = heads[k];
-    if (h.prev.left_pyramid.empty() || h.prev.right_pyramid.empty()) return false;
-    if (cv::norm(frames[k].left, h.prev.left(), cv::NORM_INF) != 0.0 ||
-        cv::norm(frames[k].right, h.prev.right(), cv::NORM_INF) != 0.0) {
-      return false;
+    if (h.prev.left_pyramid.empty() || h.prev.right_pyramid.empty()) {
+      r.duplicate = false;
+      continue;
     }
-  }
-  return true;
-}
-
-std::string Pipeline::Impl::FrozenCamera(const std::vector<StereoFrame>& frames) const {
-  // A camera that repeats its previous image while its partner's image
-  // changed is frozen: its stereo geometry is wrong, so the frame fails and
-  // the head restarts from the next frame (a fully repeated pair is a
-  // duplicated frame, which is fine: it measures zero motion).
-  if (!has_prev) return "";
-  for (std::size_t k = 0; k < heads.size(); ++k) {
-    const internal::HeadFrontEnd& h = heads[k];
-    if (h.prev.left_pyramid.empty() || h.prev.right_pyramid.empty()) continue;
     const bool same_left = cv::norm(frames[k].left, h.prev.left(), cv::NORM_INF) == 0.0;
     const bool same_right = cv::norm(frames[k].right, h.prev.right(), cv::NORM_INF) == 0.0;
+    r.duplicate = r.duplicate && same_left && same_right;
     // The other image must have changed by more than a few pixels: a camera
     // that barely moves (a car starting from a stop) can repeat one
     // noise-free image exactly while a handful of the other's pixels flip.
-    if (same_left != same_right &&
+    if (r.frozen.empty() && same_left != same_right &&
         ChangedPixels(same_left ? frames[k].right : frames[k].left,
                       same_left ? h.prev.right() : h.prev.left()) > kFrozenMinChangedShare) {
-      return std::string(same_left ? "left" : "right") +
-             " image identical to the previous frame's while the other changed (camera "
-             "frozen?)" + h.tag;
+      r.frozen = std::string(same_left ? "left" : "right") +
+                 " image identical to the previous frame's while the other changed (camera "
+                 "frozen?)" + h.tag;
     }
   }
-  return "";
+  return r;
 }
 
 MotionResult Pipeline::Impl::Bootstrap(internal::Clock::time_point t_frame) {
@@ -300,7 +297,7 @@ Status Pipeline::Impl::Acquire(const MotionPrior& prior, MotionResult* result) {
       w.best_inliers = n;
       std::swap(w.best, w.trial);
       result->prediction = hyp.source;
-      w.tracked_source = hyp.source;
+      w.tracked_motion = hyp.T_prev_curr;
     }
     return OkStatus();
   };
@@ -372,12 +369,7 @@ double Pipeline::Impl::PredictionGapPx() const {
   // features: all of them, since a wrong hypothesis tracks only the points
   // it happens to predict well (the far ones under a wrong translation).
   if (w.hypotheses.empty()) return 0.0;
-  Eigen::Isometry3d T_hyp = Eigen::Isometry3d::Identity();
-  for (const auto& h : w.hypotheses) {
-    if (h.source == w.tracked_source) T_hyp = h.T_prev_curr;
-  }
-  if (w.retracked) T_hyp = w.tracked_motion;
-  const Eigen::Isometry3d A = T_hyp.inverse(), B = w.estimate.T_prev_curr.inverse();
+  const Eigen::Isometry3d A = w.tracked_motion.inverse(), B = w.estimate.T_prev_curr.inverse();
   const internal::HeadFrontEnd& h0 = heads.front();
   std::vector<double> gaps;
   for (const StereoFeature& p : h0.prev.stereo) {
@@ -405,24 +397,29 @@ bool Pipeline::Impl::Retrack(const MotionPrior& prior, MotionResult* result) {
   std::vector<StageSummary> summaries;
   for (auto& a : w.trial) Append(&summaries, &a.summaries);
   if (n < 0) return false;
-  const std::vector<StereoFeature> P0 = w.P, Q0 = w.Q;
-  const std::vector<std::uint8_t> inlier0 = w.inlier;
-  const std::vector<std::size_t> offset0 = w.head_offset;
+  // The current fit is set aside (moved, not copied) and restored when the
+  // retrack does not win.
+  std::vector<StereoFeature> P0, Q0;
+  std::vector<std::uint8_t> inlier0;
+  std::vector<std::size_t> offset0;
+  std::swap(P0, w.P);
+  std::swap(Q0, w.Q);
+  std::swap(inlier0, w.inlier);
+  std::swap(offset0, w.head_offset);
   const MotionEstimate estimate0 = w.estimate;
   Fuse(w.trial);
   if (Fit(prior, &summaries).ok() &&
       CountInliers(w.inlier) >= CountInliers(inlier0)) {
     std::swap(w.best, w.trial);
     ++result->hypotheses_tried;
-    w.retracked = true;
     w.tracked_motion = h.T_prev_curr;
     for (auto& s : summaries) result->stages.push_back(std::move(s));
     return true;
   }
-  w.P = P0;
-  w.Q = Q0;
-  w.inlier = inlier0;
-  w.head_offset = offset0;
+  std::swap(P0, w.P);
+  std::swap(Q0, w.Q);
+  std::swap(inlier0, w.inlier);
+  std::swap(offset0, w.head_offset);
   w.estimate = estimate0;
   return false;
 }
@@ -549,8 +546,9 @@ StatusOr<MotionResult> Pipeline::Impl::Process(const std::vector<StereoFrame>& f
   VO_RETURN_IF_ERROR(ValidateFrames(frames));
   const StereoFrame& frame = frames.front();
   const auto t_frame = internal::Clock::now();
-  if (last_success && DuplicatePair(frames)) return Duplicate(frame, t_frame);
-  const std::string frozen = FrozenCamera(frames);
+  const Repeats repeats = CompareWithPrevious(frames);
+  if (last_success && repeats.duplicate) return Duplicate(frame, t_frame);
+  const std::string& frozen = repeats.frozen;
   predictor.BeginFrame(has_prev ? frame.timestamp - heads.front().prev.timestamp : 0.0);
   for (std::size_t k = 0; k < heads.size(); ++k) heads[k].BeginFrame(frames[k]);
   if (!has_prev) {

@@ -27,15 +27,10 @@ constexpr double kLookInwards = 35 * kDeg;    // the camera looks this much insi
 // Lab walls (see MakeLabWorld).
 constexpr double kX0 = -4.5, kX1 = 4.5, kZ0 = -2.6, kZ1 = 7.4, kFloorY = 1.45, kCeilY = -2.05;
 
-Eigen::Matrix3d Ry(double a) {
-  return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitY()).toRotationMatrix();
-}
-Eigen::Matrix3d Rx(double a) {
-  return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX()).toRotationMatrix();
-}
-Eigen::Matrix3d Rz(double a) {
-  return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-}
+
+using internal::Rx;
+using internal::Ry;
+using internal::Rz;
 
 }  // namespace
 

@@ -45,15 +45,10 @@ void LaneOffset(const std::vector<LaneChange>& changes, double t, double* d, dou
   }
 }
 
-Eigen::Matrix3d Ry(double a) {
-  return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitY()).toRotationMatrix();
-}
-Eigen::Matrix3d Rx(double a) {
-  return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX()).toRotationMatrix();
-}
-Eigen::Matrix3d Rz(double a) {
-  return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-}
+
+using internal::Rx;
+using internal::Ry;
+using internal::Rz;
 
 }  // namespace
 
@@ -164,23 +159,8 @@ World MakeHighwayWorld(const std::vector<Eigen::Isometry3d>& road_centre, std::u
 
   // Ground: world-aligned 20 m tiles within 120 m of the centre line (the
   // horizon of a 200 m view).
-  const double tile = 20.0, ground_tpm = 60;
-  std::set<std::pair<int, int>> tiles;
-  for (double s = 0; s <= L; s += 5.0) {
-    const Eigen::Vector2d p = line.Point(s);
-    for (int ix = static_cast<int>(std::floor((p.x() - 120) / tile));
-         ix <= static_cast<int>(std::floor((p.x() + 120) / tile)); ++ix) {
-      for (int iz = static_cast<int>(std::floor((p.y() - 120) / tile));
-           iz <= static_cast<int>(std::floor((p.y() + 120) / tile)); ++iz) {
-        tiles.insert({ix, iz});
-      }
-    }
-  }
-  for (const auto& [ix, iz] : tiles) {
-    w.AddQuad(MakeQuad({ix * tile, ground_y, iz * tile}, Eigen::Vector3d::UnitX(),
-                       Eigen::Vector3d::UnitZ(), tile, tile, 4, ground_tpm,
-                       {ix * tile * ground_tpm, iz * tile * ground_tpm}, 0.85));
-  }
+  const double ground_tpm = 60;
+  internal::AddGroundTiles(line, 5.0, 120.0, 20.0, ground_y, 4, ground_tpm, 0.85, &w);
   // Asphalt: 14 m wide strips of 10 m (+0.6 m overlap, which covers the wedge
   // gaps on the outside of the curve) just above the ground; consecutive
   // strips alternate 2 mm in height so that the overlap has a definite winner.

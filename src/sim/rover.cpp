@@ -21,15 +21,6 @@ constexpr double kCameraLever = 0.3;       // m, camera ahead of the turning cen
 constexpr double kGroundY = 1.4;           // m, ground below the camera (y down)
 constexpr double kTurnOdometer = 0.35;     // m of "rough ground" per radian of point turn
 
-Eigen::Matrix3d Ry(double a) {
-  return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitY()).toRotationMatrix();
-}
-Eigen::Matrix3d Rx(double a) {
-  return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX()).toRotationMatrix();
-}
-Eigen::Matrix3d Rz(double a) {
-  return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-}
 
 // A sum of two sinusoids in odometer distance, amplitude a1 + a2 < 3 deg.
 struct Bumps {
@@ -38,6 +29,10 @@ struct Bumps {
     return a1 * std::sin(2 * M_PI * s / l1 + p1) + a2 * std::sin(2 * M_PI * s / l2 + p2);
   }
 };
+
+using internal::Rx;
+using internal::Ry;
+using internal::Rz;
 
 }  // namespace
 

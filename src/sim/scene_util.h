@@ -8,6 +8,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <set>
 #include <utility>
 #include <vector>
 
@@ -31,6 +32,17 @@ inline Quad MakeQuad(const Eigen::Vector3d& o, const Eigen::Vector3d& u, const E
   q.texture_offset = off;
   q.albedo = albedo;
   return q;
+}
+
+/// Rotations about the camera axes (rad).
+inline Eigen::Matrix3d Rx(double a) {
+  return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX()).toRotationMatrix();
+}
+inline Eigen::Matrix3d Ry(double a) {
+  return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitY()).toRotationMatrix();
+}
+inline Eigen::Matrix3d Rz(double a) {
+  return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix();
 }
 
 /// Points (x, z) of the horizontal plane y = const (camera axes: x right, z
@@ -122,6 +134,30 @@ inline void AddClosedBox(World* w, double cx, double cz, double floor_y, double 
   const Eigen::Vector3d ex = R.col(0), ez = R.col(2);
   const Eigen::Vector3d o = Eigen::Vector3d(cx, floor_y, cz) - 0.5 * wx * ex - 0.5 * dz * ez;
   w->AddQuad(MakeQuad(o, ex, ez, wx, dz, texture, tpm, {37.0 * cx, 53.0 * cz}, 0.7));
+}
+
+/// Ground: world-aligned square tiles of `tile` m at y = ground_y covering
+/// every point within `reach` m (per axis) of the polyline, sampled every
+/// `step` m of arc length; texture coordinates are world x, z, so the texture
+/// is continuous across tiles.
+inline void AddGroundTiles(const Polyline& line, double step, double reach, double tile,
+                           double ground_y, int texture, double tpm, double albedo, World* w) {
+  std::set<std::pair<int, int>> tiles;
+  for (double s = 0; s <= line.length(); s += step) {
+    const Eigen::Vector2d p = line.Point(s);
+    for (int ix = static_cast<int>(std::floor((p.x() - reach) / tile));
+         ix <= static_cast<int>(std::floor((p.x() + reach) / tile)); ++ix) {
+      for (int iz = static_cast<int>(std::floor((p.y() - reach) / tile));
+           iz <= static_cast<int>(std::floor((p.y() + reach) / tile)); ++iz) {
+        tiles.insert({ix, iz});
+      }
+    }
+  }
+  for (const auto& [ix, iz] : tiles) {
+    w->AddQuad(MakeQuad({ix * tile, ground_y, iz * tile}, Eigen::Vector3d::UnitX(),
+                        Eigen::Vector3d::UnitZ(), tile, tile, texture, tpm,
+                        {ix * tile * tpm, iz * tile * tpm}, albedo));
+  }
 }
 
 }  // namespace internal

@@ -90,24 +90,7 @@ World MakeStreetWorld(const std::vector<Eigen::Isometry3d>& path, std::uint64_t 
   }
   // Ground: world-aligned 16 m tiles within 26 m of the path; the texture
   // coordinates are world x, z, so the texture is continuous across tiles.
-  const double tile = 16.0;
-  std::set<std::pair<int, int>> tiles;
-  for (double s = 0; s <= arc_end; s += 4.0) {
-    Eigen::Vector2d p, t;
-    line.At(s, &p, &t);
-    for (int ix = static_cast<int>(std::floor((p.x() - 26) / tile));
-         ix <= static_cast<int>(std::floor((p.x() + 26) / tile)); ++ix) {
-      for (int iz = static_cast<int>(std::floor((p.y() - 26) / tile));
-           iz <= static_cast<int>(std::floor((p.y() + 26) / tile)); ++iz) {
-        tiles.insert({ix, iz});
-      }
-    }
-  }
-  for (const auto& [ix, iz] : tiles) {
-    w.AddQuad(MakeQuad({ix * tile, ground_y, iz * tile}, Eigen::Vector3d::UnitX(),
-                       Eigen::Vector3d::UnitZ(), tile, tile, 4, ground_tpm,
-                       {ix * tile * ground_tpm, iz * tile * ground_tpm}, 0.8));
-  }
+  internal::AddGroundTiles(line, 4.0, 26.0, 16.0, ground_y, 4, ground_tpm, 0.8, &w);
   // Parked boxes ("cars") 3.2-4.2 m from the path centre.
   for (double s = 10; s < arc_end; s += rng.Uniform(12, 30)) {
     Eigen::Vector2d p, t;

@@ -201,23 +201,7 @@ World MakeTownWorld(const std::vector<Eigen::Isometry3d>& path, std::uint64_t se
   }
   // Ground: world-aligned 16 m tiles within 30 m of the path, texture in world
   // coordinates (continuous across tiles).
-  const double tile = 16.0;
-  std::set<std::pair<int, int>> tiles;
-  for (double s = 0; s <= L; s += 4.0) {
-    const Eigen::Vector2d p = line.Point(s);
-    for (int ix = static_cast<int>(std::floor((p.x() - 30) / tile));
-         ix <= static_cast<int>(std::floor((p.x() + 30) / tile)); ++ix) {
-      for (int iz = static_cast<int>(std::floor((p.y() - 30) / tile));
-           iz <= static_cast<int>(std::floor((p.y() + 30) / tile)); ++iz) {
-        tiles.insert({ix, iz});
-      }
-    }
-  }
-  for (const auto& [ix, iz] : tiles) {
-    w.AddQuad(MakeQuad({ix * tile, ground_y, iz * tile}, Eigen::Vector3d::UnitX(),
-                       Eigen::Vector3d::UnitZ(), tile, tile, 4, ground_tpm,
-                       {ix * tile * ground_tpm, iz * tile * ground_tpm}, 0.8));
-  }
+  internal::AddGroundTiles(line, 4.0, 30.0, 16.0, ground_y, 4, ground_tpm, 0.8, &w);
   // Parked boxes ("cars", 1.8 m wide) 3.2-3.8 m from the path and posts
   // (lamp posts, signs) at 5.0-5.5 m, on straight stretches only (nobody parks in a corner).
   for (double s = 10; s < L; s += rng.Uniform(10, 25)) {

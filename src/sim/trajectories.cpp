@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "sim/rng.h"
+#include "sim/scene_util.h"
 #include "vo/geometry/so3.h"
 
 namespace vo {
@@ -17,9 +18,9 @@ Eigen::Isometry3d Pose(const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
   T.translation() = t;
   return T;
 }
-Eigen::Matrix3d Ry(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitY()).toRotationMatrix(); }
-Eigen::Matrix3d Rx(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX()).toRotationMatrix(); }
-Eigen::Matrix3d Rz(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
+using internal::Rx;
+using internal::Ry;
+using internal::Rz;
 }  // namespace
 
 Poses StillTrajectory(int frames, double vib_m, double vib_deg, std::uint64_t seed) {
