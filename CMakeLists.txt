@@ -12,6 +12,7 @@ option(VO_BUILD_EXAMPLES "Build the example programs" ${VO_IS_TOP_LEVEL})
 option(VO_BUILD_BENCHMARKS "Build the Google benchmarks" ${VO_IS_TOP_LEVEL})
 option(VO_NATIVE "Compile for the build machine's CPU (-march=native); off = portable x86-64" OFF)
 option(VO_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(VO_PCH "Precompile the Eigen/OpenCV/STL (and GoogleTest) headers (faster builds)" ON)
 
 include(GNUInstallDirs)
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
@@ -20,6 +21,10 @@ include(VoHelpers)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d features2d)
 find_package(Threads REQUIRED)
+if(VO_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+endif()
+vo_add_pch_owners()
 
 add_subdirectory(src)
 

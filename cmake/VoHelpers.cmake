@@ -36,8 +36,23 @@ function(vo_add_file_components dir)
   endforeach()
 endfunction()
 
+# Precompiled headers (VO_PCH): the third-party headers nearly every file
+# includes are parsed once per build instead of once per file (~3-4 s each with
+# GCC 12; the library, tests and the sanitizer build compile ~150 files). One
+# owner target per flag set: vo_pch_library (position-independent, like every
+# component) and vo_pch_tests (GoogleTest added); the others reuse its .gch.
+set(VO_PCH_HEADERS <algorithm> <cmath> <memory> <sstream> <string> <vector>
+    <Eigen/Core> <Eigen/Geometry> <Eigen/Dense> <opencv2/core.hpp> <opencv2/imgproc.hpp>)
+
+function(vo_use_pch target owner)
+  if(VO_PCH)
+    target_precompile_headers(${target} REUSE_FROM ${owner})
+  endif()
+endfunction()
+
 function(vo_add_object_library name)
   add_library(vo_${name} OBJECT ${ARGN})
+  vo_use_pch(vo_${name} vo_pch_library)
   set_target_properties(vo_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON
                                               CXX_VISIBILITY_PRESET default)
   target_include_directories(vo_${name} PUBLIC
@@ -68,6 +83,36 @@ function(vo_add_test_dir)
   endforeach()
 endfunction()
 
+# Compile settings every test executable shares (and so the tests' PCH owner).
+function(vo_test_target_settings name)
+  target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main GTest::gmock
+                                        Eigen3::Eigen ${OpenCV_LIBS})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/include
+                             ${PROJECT_SOURCE_DIR}/tests ${PROJECT_SOURCE_DIR}/src)
+  target_include_directories(${name} SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+  target_compile_definitions(${name} PRIVATE VO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  vo_target_flags(${name})
+endfunction()
+
+# The PCH owners: an object library of one empty file each, never linked.
+function(vo_add_pch_owners)
+  if(NOT VO_PCH)
+    return()
+  endif()
+  add_library(vo_pch_library OBJECT ${PROJECT_SOURCE_DIR}/cmake/pch_owner.cpp)
+  set_target_properties(vo_pch_library PROPERTIES POSITION_INDEPENDENT_CODE ON
+                                                  CXX_VISIBILITY_PRESET default)
+  target_link_libraries(vo_pch_library PRIVATE Eigen3::Eigen ${OpenCV_LIBS})
+  target_include_directories(vo_pch_library SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+  vo_target_flags(vo_pch_library)
+  target_precompile_headers(vo_pch_library PRIVATE ${VO_PCH_HEADERS})
+  if(VO_BUILD_TESTS)
+    add_library(vo_pch_tests OBJECT ${PROJECT_SOURCE_DIR}/cmake/pch_owner.cpp)
+    vo_test_target_settings(vo_pch_tests)
+    target_precompile_headers(vo_pch_tests PRIVATE ${VO_PCH_HEADERS} <gtest/gtest.h> <gmock/gmock.h>)
+  endif()
+endfunction()
+
 # vo_add_test(<name> SOURCES ... LIBS ...): a GoogleTest executable registered
 # with ctest (gtest_discover_tests). LIBS defaults to the shared library vo::vo.
 function(vo_add_test name)
@@ -76,9 +121,8 @@ function(vo_add_test name)
     set(T_LIBS vo::vo)
   endif()
   add_executable(${name} ${T_SOURCES})
-  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main GTest::gmock)
-  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests ${PROJECT_SOURCE_DIR}/src)
-  target_compile_definitions(${name} PRIVATE VO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  vo_target_flags(${name})
+  vo_test_target_settings(${name})
+  target_link_libraries(${name} PRIVATE ${T_LIBS})
+  vo_use_pch(${name} vo_pch_tests)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()

@@ -3,10 +3,12 @@
 #
 #   scripts/sanitize.sh [target-regex]
 #
-# Configures build-asan/ with -DVO_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo
-# (examples and benchmarks off), builds the library and every test (each
-# build step under /tmp/vo-build.lock, one test folder at a time so other
-# builds in the tree can interleave), then runs ctest. With an argument, only
+# Configures build-asan/ with -DVO_SANITIZE=ON at -O1 -g1 (the optimisation
+# level the ASan documentation suggests, line tables for the reports; -O2 -g
+# took 2.2x the compile time: 248 s vs 114 s of CPU for ml.cpp alone) and
+# examples and benchmarks off, builds the library and every test (each build
+# step under /tmp/vo-build.lock, one test folder at a time so other builds in
+# the tree can interleave), then runs ctest. With an argument, only
 # the test executables whose target name (vo_<folder>_<name>_test) matches the
 # regex are built and run (CI runs a representative subset this way). Any
 # sanitizer report fails the test that produced it (halt_on_error,
@@ -15,6 +17,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 regex=${1:-}
 cmake -S . -B build-asan -DVO_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
   -DVO_BUILD_EXAMPLES=OFF -DVO_BUILD_BENCHMARKS=OFF >/dev/null
 flock /tmp/vo-build.lock cmake --build build-asan --target vo -j2
 # One folder of tests per lock hold.

@@ -24,6 +24,15 @@ struct MotionEstimate {
   int num_inliers = 0;
 };
 
+/// What a solver's residuals measure: a capability the solver declares (not
+/// read from its options by the pipeline). A multi-head (fusion) pipeline fits
+/// the 3-D points of every head in the reference frame, so it accepts only
+/// kPoints3d solvers.
+enum class ResidualSpace {
+  kPoints3d,  ///< differences of 3-D points in the camera frame (Doc 6.5 p.27-29)
+  kImage,     ///< reprojections into the reference head's two images, pixels
+};
+
 struct MotionProblem {
   /// Parallel arrays as in RejectionInput; only entries with inlier[i] != 0 count.
   const std::vector<StereoFeature>* prev = nullptr;
@@ -35,6 +44,15 @@ struct MotionProblem {
   const MotionEstimate* initial = nullptr;
   /// External prior of this frame (may be invalid).
   const MotionPrior* prior = nullptr;
+  /// The frame this problem belongs to: the pipeline's count of processed
+  /// frames (0, 1, 2, ... since Build() or Reset(); not StereoFrame::index,
+  /// which the caller may repeat). Every solve of one frame (the chain, its
+  /// refits after rejection, re-tracks) carries the same value; -1 = not
+  /// known (a solver used on its own): each call is then its own frame.
+  std::int64_t frame_sequence = -1;
+  /// True for the solves of a frame after its first (a refit on a narrowed
+  /// inlier mask, or a re-track around the fitted motion).
+  bool refit = false;
 };
 
 /// Estimates T_prev_curr from 3-D/2-D correspondences. Solvers form a chain
@@ -47,6 +65,8 @@ class MotionSolver : public Stage {
   static constexpr const char* kStageKind = "motion_solver";
 
   Status Solve(const MotionProblem& problem, MotionEstimate* out);
+  /// Where this solver's residuals live; fixed when the solver is created.
+  virtual ResidualSpace residual_space() const = 0;
 
  private:
   virtual Status DoSolve(const MotionProblem& problem, MotionEstimate* out) = 0;

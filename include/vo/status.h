@@ -12,6 +12,7 @@
 
 #include <optional>
 #include <string>
+#include <type_traits>
 #include <utility>
 
 namespace vo {
@@ -80,6 +81,14 @@ class [[nodiscard]] StatusOr {
  public:
   StatusOr(const Status& status);  // NOLINT: implicit by design
   StatusOr(T value) : value_(std::move(value)) {}  // NOLINT
+  /// From a StatusOr of a convertible type, e.g. StatusOr<unique_ptr<Derived>>
+  /// to StatusOr<unique_ptr<Base>> (the typed factories' results).
+  template <typename U, typename = std::enable_if_t<!std::is_same_v<U, T> &&
+                                                    std::is_convertible_v<U&&, T>>>
+  StatusOr(StatusOr<U>&& other)  // NOLINT: implicit, as the value is
+      : status_(other.status()) {
+    if (other.ok()) value_.emplace(std::move(other).value());
+  }
 
   bool ok() const { return status_.ok(); }
   const Status& status() const { return status_; }

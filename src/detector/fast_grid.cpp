@@ -59,9 +59,9 @@ class RetainedIndex {
   std::unordered_map<long long, std::vector<Eigen::Vector2d>> buckets_;
 };
 
-class FastGridDetector final : public Detector, public FastGridDetectorState {
+class FastGridDetectorImpl final : public FastGridDetector {
  public:
-  FastGridDetector(const FastGridOptions& o, std::unique_ptr<BriefExtractor> brief)
+  FastGridDetectorImpl(const FastGridOptions& o, std::unique_ptr<BriefExtractor> brief)
       : options_(o), brief_(std::move(brief)) {
     Reset();
   }
@@ -264,7 +264,7 @@ class FastGridDetector final : public Detector, public FastGridDetectorState {
 }  // namespace
 }  // namespace internal
 
-StatusOr<std::unique_ptr<Detector>> MakeFastGridDetector(const FastGridOptions& options) {
+StatusOr<std::unique_ptr<FastGridDetector>> MakeFastGridDetector(const FastGridOptions& options) {
   VO_RETURN_IF_ERROR(options.Validate());
   std::unique_ptr<BriefExtractor> brief;
   if (options.descriptor == "brief") {
@@ -276,8 +276,8 @@ StatusOr<std::unique_ptr<Detector>> MakeFastGridDetector(const FastGridOptions& 
     if (!e.ok()) return e.status();
     brief = std::make_unique<BriefExtractor>(std::move(e).value());
   }
-  return std::unique_ptr<Detector>(
-      std::make_unique<internal::FastGridDetector>(options, std::move(brief)));
+  return std::unique_ptr<FastGridDetector>(
+      std::make_unique<internal::FastGridDetectorImpl>(options, std::move(brief)));
 }
 
 }  // namespace vo

@@ -102,6 +102,7 @@ class LmCloudSolver final : public MotionSolver {
  public:
   explicit LmCloudSolver(const LmCloudOptions& options) : options_(options) {}
   std::string name() const override { return "lm_cloud"; }
+  ResidualSpace residual_space() const override { return ResidualSpace::kPoints3d; }
   void WriteOptions(cv::FileStorage* fs) const override { vo::WriteOptions(options_, fs); }
 
  private:

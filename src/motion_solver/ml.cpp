@@ -14,7 +14,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <functional>
 #include <sstream>
 
 #include <Eigen/Cholesky>
@@ -80,10 +79,13 @@ bool PixelInformation(const StereoFeature& f, Vector4d* z, Matrix4d* W) {
   return true;
 }
 
-class MlSolver final : public MotionSolver, public MlDiagnostics {
+class MlSolverImpl final : public MlSolver {
  public:
-  explicit MlSolver(const MlOptions& options) : options_(options) { Reset(); }
+  explicit MlSolverImpl(const MlOptions& options) : options_(options) { Reset(); }
   std::string name() const override { return "ml"; }
+  ResidualSpace residual_space() const override {
+    return options_.residual == "reprojection" ? ResidualSpace::kImage : ResidualSpace::kPoints3d;
+  }
   double disparity_offset() const override { return has_pending_ ? pending_delta_ : delta_; }
   double disparity_offset_sigma() const override {
     return 1.0 / std::sqrt(has_pending_ ? pending_info_ : delta_info_);
@@ -120,27 +122,12 @@ class MlSolver final : public MotionSolver, public MlDiagnostics {
   MlOptions options_;
   // Disparity-offset state: the committed prior (delta_, delta_info_) and the
   // latest frame's posterior, committed when a different frame's problem
-  // arrives (refits of one frame share the point lists; see ProblemKey).
+  // arrives (MotionProblem::frame_sequence).
   double delta_ = 0.0, delta_info_ = 1.0;
   bool has_pending_ = false;
   double pending_delta_ = 0.0, pending_info_ = 0.0;
-  std::size_t pending_key_ = 0;
+  std::int64_t pending_key_ = -1;
 };
-
-// A fingerprint of a problem's point lists (not of its inlier mask): equal for
-// the refits of one frame, different between frames.
-std::size_t ProblemKey(const MotionProblem& problem) {
-  std::size_t h = problem.prev->size() * 1000003u + problem.curr->size();
-  auto mix = [&h](double x) {
-    h ^= std::hash<double>{}(x) + 0x9e3779b97f4a7c15ull + (h << 6) + (h >> 2);
-  };
-  if (!problem.prev->empty()) {
-    for (int k = 0; k < 3; ++k) mix(problem.prev->front().p_cam[k]);
-    for (int k = 0; k < 3; ++k) mix(problem.curr->back().p_cam[k]);
-    mix(problem.curr->back().right.uv.x());
-  }
-  return h;
-}
 
 double Cost3d(const motion3d::PointPairs& pairs, const Eigen::Matrix3d& R,
               const Eigen::Vector3d& T, const std::vector<Eigen::Matrix3d>& W) {
@@ -152,7 +139,7 @@ double Cost3d(const motion3d::PointPairs& pairs, const Eigen::Matrix3d& R,
   return c;
 }
 
-bool MlSolver::Refine3d(const motion3d::PointPairs& pairs, Eigen::Matrix3d* R,
+bool MlSolverImpl::Refine3d(const motion3d::PointPairs& pairs, Eigen::Matrix3d* R,
                         Eigen::Vector3d* T, Matrix6d* H_motion, double* cost,
                         int* iterations, std::string* reason) const {
   std::vector<Eigen::Matrix3d> W(pairs.size());
@@ -371,7 +358,7 @@ void ReprojNormal(const StereoCamera& cam, const std::vector<ReprojPoint>& pts,
   }
 }
 
-bool MlSolver::RefineReprojection(const MotionProblem& problem,
+bool MlSolverImpl::RefineReprojection(const MotionProblem& problem,
                                   const motion3d::PointPairs& pairs, Eigen::Matrix3d* R,
                                   Eigen::Vector3d* T, Matrix6d* H_motion, double* cost,
                                   int* iterations, std::string* reason) const {
@@ -496,7 +483,7 @@ void ReprojNormalOffset(const StereoCamera& cam, const std::vector<ReprojPoint>&
   }
 }
 
-bool MlSolver::RefineReprojectionOffset(const MotionProblem& problem,
+bool MlSolverImpl::RefineReprojectionOffset(const MotionProblem& problem,
                                         const motion3d::PointPairs& pairs, Eigen::Matrix3d* R,
                                         Eigen::Vector3d* T, double* delta, Matrix6d* H_motion,
                                         double* frame_info, double* cost, int* iterations,
@@ -591,7 +578,7 @@ bool MlSolver::RefineReprojectionOffset(const MotionProblem& problem,
   return H_motion->allFinite() && std::isfinite(*cost) && std::isfinite(*frame_info);
 }
 
-Status MlSolver::DoSolve(const MotionProblem& problem, MotionEstimate* out) {
+Status MlSolverImpl::DoSolve(const MotionProblem& problem, MotionEstimate* out) {
   motion3d::PointPairs pairs;
   std::string reason;
   auto fail = [&](const std::string& why) {
@@ -633,8 +620,10 @@ Status MlSolver::DoSolve(const MotionProblem& problem, MotionEstimate* out) {
   int iterations = 0;
   bool ok = false;
   if (options_.estimate_disparity_offset) {
-    const std::size_t key = ProblemKey(problem);
-    if (has_pending_ && key != pending_key_) {
+    // One frame's solves (chain, refits, re-tracks) share frame_sequence;
+    // -1 (a solver used on its own): every call is a new frame.
+    const std::int64_t key = problem.frame_sequence;
+    if (has_pending_ && (key < 0 || key != pending_key_)) {
       // A new frame: the previous frame's posterior becomes the prior.
       delta_ = pending_delta_;
       delta_info_ = pending_info_;
@@ -693,9 +682,9 @@ Status MlSolver::DoSolve(const MotionProblem& problem, MotionEstimate* out) {
 }  // namespace
 }  // namespace internal
 
-StatusOr<std::unique_ptr<MotionSolver>> MakeMlSolver(const MlOptions& options) {
+StatusOr<std::unique_ptr<MlSolver>> MakeMlSolver(const MlOptions& options) {
   VO_RETURN_IF_ERROR(options.Validate());
-  return std::unique_ptr<MotionSolver>(new internal::MlSolver(options));
+  return std::unique_ptr<MlSolver>(new internal::MlSolverImpl(options));
 }
 
 }  // namespace vo

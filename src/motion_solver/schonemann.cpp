@@ -239,6 +239,7 @@ class SchonemannSolver final : public MotionSolver {
  public:
   explicit SchonemannSolver(const SchonemannOptions& options) : options_(options) {}
   std::string name() const override { return "schonemann"; }
+  ResidualSpace residual_space() const override { return ResidualSpace::kPoints3d; }
   void WriteOptions(cv::FileStorage* fs) const override { vo::WriteOptions(options_, fs); }
 
  private:

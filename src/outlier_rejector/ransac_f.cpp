@@ -102,9 +102,9 @@ bool FundamentalEightPoint(const std::vector<Eigen::Vector2d>& x_curr,
 namespace internal {
 namespace {
 
-class RansacFRejector final : public OutlierRejector, public RansacFDiagnostics {
+class RansacFRejectorImpl final : public RansacFRejector {
  public:
-  explicit RansacFRejector(const RansacFOptions& o) : options_(o) {}
+  explicit RansacFRejectorImpl(const RansacFOptions& o) : options_(o) {}
   std::string name() const override { return "ransac_f"; }
   void WriteOptions(cv::FileStorage* fs) const override { vo::WriteOptions(options_, fs); }
   RejectorPhase phase() const override { return RejectorPhase::kBeforeFit; }
@@ -241,9 +241,9 @@ class RansacFRejector final : public OutlierRejector, public RansacFDiagnostics 
 }  // namespace
 }  // namespace internal
 
-StatusOr<std::unique_ptr<OutlierRejector>> MakeRansacFRejector(const RansacFOptions& options) {
+StatusOr<std::unique_ptr<RansacFRejector>> MakeRansacFRejector(const RansacFOptions& options) {
   VO_RETURN_IF_ERROR(options.Validate());
-  return std::unique_ptr<OutlierRejector>(std::make_unique<internal::RansacFRejector>(options));
+  return std::unique_ptr<RansacFRejector>(std::make_unique<internal::RansacFRejectorImpl>(options));
 }
 
 }  // namespace vo

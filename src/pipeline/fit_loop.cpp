@@ -20,6 +20,7 @@ Status SolveChain(const std::vector<std::unique_ptr<MotionSolver>>& solvers,
                   std::vector<StageSummary>* summaries) {
   MotionEstimate previous;
   bool have_previous = false;
+  const bool refit = problem.solves != nullptr && (*problem.solves)++ > 0;
   for (const auto& solver : solvers) {
     MotionProblem mp;
     mp.prev = problem.P;
@@ -28,6 +29,8 @@ Status SolveChain(const std::vector<std::unique_ptr<MotionSolver>>& solvers,
     mp.camera = problem.camera;
     mp.initial = have_previous ? &previous : nullptr;
     mp.prior = problem.prior;
+    mp.frame_sequence = problem.frame_sequence;
+    mp.refit = refit;
     MotionEstimate next;
     VO_RETURN_IF_ERROR(CallStage(
         *solver, MotionSolver::kStageKind, "", CountInliers(*problem.inlier), summaries,

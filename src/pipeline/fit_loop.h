@@ -25,6 +25,8 @@ struct FitProblem {
   std::vector<std::uint8_t>* inlier = nullptr;  ///< updated by the kAfterFit rejectors
   const StereoCamera* camera = nullptr;
   const MotionPrior* prior = nullptr;
+  std::int64_t frame_sequence = -1;  ///< MotionProblem::frame_sequence
+  int* solves = nullptr;  ///< chain solves of this frame so far (refit flag), counted up; may be null
 };
 
 /// Runs the chain once; a non-OK Status carries the failure reason ("motion_solver

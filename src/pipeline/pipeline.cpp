@@ -12,6 +12,7 @@
 #include "pipeline/image_motion.h"
 #include "pipeline/motion_predictor.h"
 #include "pipeline/stage_call.h"
+#include "pipeline/stereo_order.h"
 #include "vo/geometry/so3.h"
 #include "vo/plugin.h"
 #include "vo/registry.h"
@@ -106,6 +107,10 @@ struct Pipeline::Impl {
 
   bool has_prev = false;
   bool last_success = false;  ///< the previous frame succeeded
+  /// MotionProblem::frame_sequence of the frame being processed (-1 before
+  /// the first) and the number of chain solves it has had (refit flag).
+  std::int64_t frame_sequence = -1;
+  int solves_this_frame = 0;
   Eigen::Isometry3d T_world_curr = Eigen::Isometry3d::Identity();
 
   // Per-frame working state (members so their buffers are reused).
@@ -136,6 +141,8 @@ struct Pipeline::Impl {
   MotionResult Duplicate(const StereoFrame& frame, internal::Clock::time_point t_frame) const;
   void Succeed(MotionResult* result);
   void Fail(const Status& failure, const MotionPrior& prior, bool frozen, MotionResult* result);
+  // "; ... swapped?" when the current pair looks swapped (stereo_order.h), else "".
+  std::string SwappedStereoHint() const;
   struct Repeats {
     bool duplicate = false;  ///< every image equals the previous frame's
     std::string frozen;      ///< non-empty: why a camera looks frozen
@@ -157,6 +164,7 @@ struct Pipeline::Impl {
     for (internal::HeadFrontEnd& h : heads) h.Reset();
     has_prev = false;
     last_success = false;
+    frame_sequence = -1;
     T_world_curr.setIdentity();
     predictor.Reset();
     for (auto& s : solvers) s->Reset();
@@ -352,6 +360,8 @@ Status Pipeline::Impl::Fit(const MotionPrior& prior, std::vector<StageSummary>* 
   fp.inlier = &w.inlier;
   fp.camera = &heads.front().camera;
   fp.prior = &prior;
+  fp.frame_sequence = frame_sequence;
+  fp.solves = &solves_this_frame;
   // The reference head's kAfterFit rejectors see every head's points.
   VO_RETURN_IF_ERROR(internal::FitWithRefits(solvers, heads.front().rejectors, options.max_refits,
                                              fp, &w.estimate, summaries));
@@ -521,11 +531,24 @@ void Pipeline::Impl::Succeed(MotionResult* result) {
   if (options.model_refinement) RefineModels();
 }
 
+std::string Pipeline::Impl::SwappedStereoHint() const {
+  // Said on the failed frame itself: the cause is in the input, not in a stage.
+  const FrameState& c = heads.front().curr;
+  if (c.left_pyramid.empty() || c.right_pyramid.empty()) return "";
+  const internal::StereoOrderVerdict v =
+      internal::CheckStereoOrder(c.left_pyramid.front(), c.right_pyramid.front());
+  if (!v.swapped) return "";
+  return "; disparities are negative (" + std::to_string(v.strips_positive) + " of " +
+         std::to_string(v.strips_measured) +
+         " image strips): are the left and right images (image_0 and image_1) swapped?";
+}
+
 void Pipeline::Impl::Fail(const Status& failure, const MotionPrior& prior, bool frozen,
                           MotionResult* result) {
   // Losing track is data, not an error: report it, use the fallback motion.
   result->success = false;
   result->failure_reason = failure.message();
+  if (!frozen) result->failure_reason += SwappedStereoHint();
   result->covariance_valid = false;
   result->num_inliers = 0;
   result->T_prev_curr = predictor.Fallback(prior, &result->fallback);
@@ -546,6 +569,8 @@ StatusOr<MotionResult> Pipeline::Impl::Process(const std::vector<StereoFrame>& f
   VO_RETURN_IF_ERROR(ValidateFrames(frames));
   const StereoFrame& frame = frames.front();
   const auto t_frame = internal::Clock::now();
+  ++frame_sequence;
+  solves_this_frame = 0;
   const Repeats repeats = CompareWithPrevious(frames);
   if (last_success && repeats.duplicate) return Duplicate(frame, t_frame);
   const std::string& frozen = repeats.frozen;
@@ -808,12 +833,7 @@ StatusOr<Pipeline> PipelineBuilder::Build() {
     // Fusion fits 3-D points of all heads in the reference frame; residuals
     // that reproject into one camera would be wrong for the other heads.
     for (const auto& solver : impl->solvers) {
-      cv::FileStorage fs(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
-      fs << "o" << "{";
-      solver->WriteOptions(&fs);
-      fs << "}";
-      const std::string yaml = fs.releaseAndGetString();
-      if (yaml.find("residual: reprojection") != std::string::npos) {
+      if (solver->residual_space() != ResidualSpace::kPoints3d) {
         return FailedPreconditionError("motion_solver '" + solver->name() +
                                        "' uses reprojection residuals, which a multi-head "
                                        "(fusion) pipeline does not support; use residual: \"3d\"");

@@ -62,9 +62,9 @@ struct Best {
   }
 };
 
-class BriefStereoMatcher final : public StereoMatcher, public BriefStereoDiagnostics {
+class BriefStereoMatcherImpl final : public BriefStereoMatcher {
  public:
-  explicit BriefStereoMatcher(const BriefStereoOptions& o) : options_(o) {}
+  explicit BriefStereoMatcherImpl(const BriefStereoOptions& o) : options_(o) {}
   std::string name() const override { return "brief_stereo"; }
   void WriteOptions(cv::FileStorage* fs) const override { vo::WriteOptions(options_, fs); }
   bool NeedsRightFeatures() const override { return true; }
@@ -201,9 +201,11 @@ class BriefStereoMatcher final : public StereoMatcher, public BriefStereoDiagnos
 }  // namespace
 }  // namespace internal
 
-StatusOr<std::unique_ptr<StereoMatcher>> MakeBriefStereoMatcher(const BriefStereoOptions& options) {
+StatusOr<std::unique_ptr<BriefStereoMatcher>> MakeBriefStereoMatcher(
+    const BriefStereoOptions& options) {
   VO_RETURN_IF_ERROR(options.Validate());
-  return std::unique_ptr<StereoMatcher>(std::make_unique<internal::BriefStereoMatcher>(options));
+  return std::unique_ptr<BriefStereoMatcher>(
+      std::make_unique<internal::BriefStereoMatcherImpl>(options));
 }
 
 }  // namespace vo

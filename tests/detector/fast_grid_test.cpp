@@ -35,7 +35,7 @@ cv::Mat Scene(int w, int h, unsigned seed) {
   return img;
 }
 
-std::unique_ptr<Detector> Make(const FastGridOptions& o = {}) {
+std::unique_ptr<FastGridDetector> Make(const FastGridOptions& o = {}) {
   auto d = MakeFastGridDetector(o);
   EXPECT_TRUE(d.ok()) << d.status().ToString();
   return std::move(d).value();
@@ -75,7 +75,7 @@ TEST(FastGrid, SpreadsFeaturesSortedWithDescriptors) {
 TEST(FastGrid, AdaptsThresholdsToContrastChange) {
   FastGridOptions o;
   auto det = Make(o);
-  auto* state = dynamic_cast<const FastGridDetectorState*>(det.get());
+  const FastGridDetector* state = det.get();
   ASSERT_NE(state, nullptr);
   const cv::Mat bright = Scene(640, 480, 2);
   FeatureSet fs;
@@ -154,7 +154,7 @@ TEST(FastGrid, KittiFrameCountAndSpread) {
   ASSERT_FALSE(img.empty());
   FastGridOptions o;
   auto det = Make(o);
-  auto* state = dynamic_cast<const FastGridDetectorState*>(det.get());
+  const FastGridDetector* state = det.get();
   FeatureSet fs;
   for (int i = 0; i < 6; ++i) ASSERT_TRUE(det->Detect({img}, ImageSide::kLeft, {}, &fs).ok());
   int empty_cells = 0;

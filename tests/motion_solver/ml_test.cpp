@@ -263,7 +263,7 @@ TEST(Ml, EstimatesDisparityOffsetOverASequence) {
         err_without += (b.T_prev_curr.translation() - T.translation()).norm();
       }
     }
-    const auto* diag = dynamic_cast<const MlDiagnostics*>(with->get());
+    const MlSolver* diag = with->get();
     ASSERT_NE(diag, nullptr);
     std::cout << "delta true " << delta_true << " estimated " << diag->disparity_offset()
               << " +- " << diag->disparity_offset_sigma() << "; mean translation error "

@@ -50,7 +50,7 @@ Scene MakeScene(int n, double outlier_fraction, unsigned seed, double noise_px =
   return s;
 }
 
-std::unique_ptr<OutlierRejector> Make(const RansacFOptions& o = {}) {
+std::unique_ptr<RansacFRejector> Make(const RansacFOptions& o = {}) {
   auto r = MakeRansacFRejector(o);
   EXPECT_TRUE(r.ok()) << r.status().ToString();
   return std::move(r).value();
@@ -90,7 +90,7 @@ TEST(RansacF, RemovesInjectedGrossOutliers) {
     (s.outlier[i] ? out_total : in_total)++;
     (s.outlier[i] ? out_kept : in_kept) += mask[i];
   }
-  const auto& st = dynamic_cast<const RansacFDiagnostics*>(rej.get())->stats();
+  const auto& st = rej->stats();
   std::printf("outliers kept %d/%d, inliers kept %d/%d; per combination inliers %d %d %d %d, "
               "iterations %d %d %d %d\n", out_kept, out_total, in_kept, in_total, st.inliers[0],
               st.inliers[1], st.inliers[2], st.inliers[3], st.iterations[0], st.iterations[1],
@@ -142,7 +142,7 @@ TEST(RansacF, OnlyClearsAndRespectsIncomingMask) {
 TEST(RansacF, TooFewAndNoConsensusLeaveTheMaskAndAreCounted) {
   const StereoCamera cam = Kitti();
   auto rej = Make();
-  const auto* diag = dynamic_cast<const RansacFDiagnostics*>(rej.get());
+  const RansacFRejector* diag = rej.get();
   Scene few = MakeScene(7, 0.0, 4);
   std::vector<std::uint8_t> mask(7, 1);
   RejectionInput in{&few.prev, &few.curr, &cam, nullptr};
@@ -158,7 +158,7 @@ TEST(RansacF, TooFewAndNoConsensusLeaveTheMaskAndAreCounted) {
   auto strict = Make(o);
   RejectionInput jin{&junk.prev, &junk.curr, &cam, nullptr};
   ASSERT_TRUE(strict->Reject(jin, &m).ok());
-  const auto& st = dynamic_cast<const RansacFDiagnostics*>(strict.get())->stats();
+  const auto& st = strict->stats();
   EXPECT_EQ(st.no_consensus_frames, 1);
   EXPECT_EQ(m, std::vector<std::uint8_t>(60, 1));
 

@@ -77,7 +77,7 @@ void Detect(const cv::Mat& l, const cv::Mat& r, StereoInput* s, int warmup = 4) 
   s->frame.left_features = s->left;
 }
 
-std::unique_ptr<StereoMatcher> Make(const BriefStereoOptions& o = {}) {
+std::unique_ptr<BriefStereoMatcher> Make(const BriefStereoOptions& o = {}) {
   auto m = MakeBriefStereoMatcher(o);
   EXPECT_TRUE(m.ok()) << m.status().ToString();
   return std::move(m).value();
@@ -95,7 +95,7 @@ TEST(BriefStereo, RecoversDepthOfTwoPlanes) {
   EXPECT_TRUE(m->NeedsDescriptors());
   std::vector<StereoFeature> out;
   ASSERT_TRUE(m->Match(s.frame, cam, s.left, &out).ok());
-  const auto* diag = dynamic_cast<const BriefStereoDiagnostics*>(m.get());
+  const BriefStereoMatcher* diag = m.get();
   ASSERT_NE(diag, nullptr);
   ASSERT_EQ(diag->last_geometric_errors().size(), out.size());
   int good = 0, counted = 0;
@@ -159,7 +159,7 @@ TEST(BriefStereo, VerticalOffsetFailsTheEpipolarCheckAndBox) {
     auto m = Make();
     std::vector<StereoFeature> out;
     ASSERT_TRUE(m->Match(s.frame, cam, s.left, &out).ok());
-    const auto& st = dynamic_cast<const BriefStereoDiagnostics*>(m.get())->last_stats();
+    const auto& st = m->last_stats();
     EXPECT_GT(st.rejected_epipolar, 300) << "descriptors match but violate x_r^T F x_l = 0";
     EXPECT_LT(out.size(), 20u);
     BriefStereoOptions loose;
@@ -264,7 +264,7 @@ TEST(BriefStereo, KittiVerifiedMatches) {
   ASSERT_TRUE(m->Match(s.frame, cam, s.left, &out).ok());
   const double ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  const auto& st = dynamic_cast<const BriefStereoDiagnostics*>(m.get())->last_stats();
+  const auto& st = m->last_stats();
   std::printf("KITTI 06/000000: %zu left, %zu right features -> %d verified matches "
               "(no cand %d, dist %d, ratio %d, lr %d, epi %d, tri %d), mean |dy| %.3f px, "
               "mean eq4.2 %.3f m, %.2f ms\n",

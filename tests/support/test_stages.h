@@ -112,6 +112,7 @@ class LkTestTracker final : public Tracker {
 class KabschTestSolver final : public MotionSolver {
  public:
   std::string name() const override { return "test_kabsch"; }
+  ResidualSpace residual_space() const override { return ResidualSpace::kPoints3d; }
 
  private:
   Status DoSolve(const MotionProblem& pb, MotionEstimate* out) override {

@@ -319,7 +319,7 @@ TEST(BriefTemporal, KittiFrames0To1WithRansacF) {
       inliers += mask[i];
       good_inliers += good && mask[i];
     }
-    const auto& st = dynamic_cast<const RansacFDiagnostics*>(rej->get())->stats();
+    const auto& st = (*rej)->stats();
     std::printf("KITTI 0->1 (%s box): stereo %zu / %zu, temporal matches %zu (%d agree with GT "
                 "< 3 px), RANSAC-F inliers %d (%d agree; per combination %d %d %d %d), "
                 "track %.2f ms, ransac %.2f ms\n",

@@ -104,14 +104,11 @@ struct FastGridOptions {
   }
 };
 
-/// Creates the "fast_grid" detector (Validate() errors are returned).
-StatusOr<std::unique_ptr<Detector>> MakeFastGridDetector(const FastGridOptions& options = {});
-
-/// Read-only view of the adaptive state, for tests and diagnostics: obtain it
-/// with dynamic_cast<const FastGridDetectorState*>(detector.get()).
-class FastGridDetectorState {
+/// The "fast_grid" detector's own interface, returned by MakeFastGridDetector
+/// (one created by name from a config is this type too): a Detector plus a
+/// read-only view of its adaptive state, for tests and diagnostics.
+class FastGridDetector : public Detector {
  public:
-  virtual ~FastGridDetectorState() = default;
   /// Current threshold of sub-frame (row, col) for `side` (the one the NEXT
   /// Detect() uses).
   virtual double threshold(ImageSide side, int row, int col) const = 0;
@@ -121,5 +118,8 @@ class FastGridDetectorState {
   /// (row-major, grid_rows * grid_cols entries; empty before the first call).
   virtual const std::vector<int>& last_cell_counts(ImageSide side) const = 0;
 };
+
+/// Creates the "fast_grid" detector (Validate() errors are returned).
+StatusOr<std::unique_ptr<FastGridDetector>> MakeFastGridDetector(const FastGridOptions& options = {});
 
 }  // namespace vo

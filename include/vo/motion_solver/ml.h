@@ -119,11 +119,12 @@ struct MlOptions {
   }
 };
 
-/// Disparity-offset state of an "ml" solver (estimate_disparity_offset):
-/// dynamic_cast<const MlDiagnostics*>(solver.get()).
-class MlDiagnostics {
+/// The "ml" solver's own interface, returned by MakeMlSolver (as OpenCV's
+/// ORB::create() returns Ptr<ORB>): a MotionSolver plus its disparity-offset
+/// state (estimate_disparity_offset). One created by name from a config is
+/// this type too.
+class MlSolver : public MotionSolver {
  public:
-  virtual ~MlDiagnostics() = default;
   /// px, the latest estimate of delta (the latest frame's posterior mean).
   virtual double disparity_offset() const = 0;
   /// px, its standard deviation.
@@ -131,6 +132,6 @@ class MlDiagnostics {
 };
 
 /// Registry name "ml".
-StatusOr<std::unique_ptr<MotionSolver>> MakeMlSolver(const MlOptions& options = {});
+StatusOr<std::unique_ptr<MlSolver>> MakeMlSolver(const MlOptions& options = {});
 
 }  // namespace vo

@@ -79,15 +79,16 @@ struct RansacFStats {
   std::int64_t no_consensus_frames = 0; ///< calls where a combination had no consensus
 };
 
-/// Diagnostics: dynamic_cast<const RansacFDiagnostics*>(rejector.get()).
-class RansacFDiagnostics {
+/// The "ransac_f" rejector's own interface, returned by MakeRansacFRejector
+/// (one created by name from a config is this type too): an OutlierRejector
+/// plus the statistics of its last call.
+class RansacFRejector : public OutlierRejector {
  public:
-  virtual ~RansacFDiagnostics() = default;
   virtual const RansacFStats& stats() const = 0;
 };
 
 /// Creates the "ransac_f" rejector (phase kBeforeFit).
-StatusOr<std::unique_ptr<OutlierRejector>> MakeRansacFRejector(const RansacFOptions& options = {});
+StatusOr<std::unique_ptr<RansacFRejector>> MakeRansacFRejector(const RansacFOptions& options = {});
 
 /// Normalised 8-point algorithm (Hartley) with rank-2 enforcement on n >= 8
 /// correspondences, x_prev^T F x_curr = 0. Returns false for degenerate input.

@@ -19,7 +19,7 @@
 //   i.e. Johansson's eq. 4.2 expected error floored by the pixel-noise depth
 //   error (eq. 4.2 alone is zero for a match that needed no correction).
 // Either way the eq. 4.2 value of every output is available through
-// BriefStereoDiagnostics::last_geometric_errors().
+// BriefStereoMatcher::last_geometric_errors().
 #pragma once
 
 #include <memory>
@@ -86,11 +86,11 @@ struct BriefStereoStats {
   double mean_geometric_error = 0.0;  ///< m, mean eq. 4.2 error of accepted
 };
 
-/// Diagnostics of a brief_stereo matcher:
-/// dynamic_cast<const BriefStereoDiagnostics*>(matcher.get()).
-class BriefStereoDiagnostics {
+/// The "brief_stereo" matcher's own interface, returned by
+/// MakeBriefStereoMatcher (one created by name from a config is this type
+/// too): a StereoMatcher plus the diagnostics of its last Match().
+class BriefStereoMatcher : public StereoMatcher {
  public:
-  virtual ~BriefStereoDiagnostics() = default;
   virtual const BriefStereoStats& last_stats() const = 0;
   /// Eq. 4.2 expected depth error (m) of each output of the last Match(),
   /// parallel to its `out` vector.
@@ -98,7 +98,7 @@ class BriefStereoDiagnostics {
 };
 
 /// Creates the "brief_stereo" matcher (Validate() errors are returned).
-StatusOr<std::unique_ptr<StereoMatcher>> MakeBriefStereoMatcher(
+StatusOr<std::unique_ptr<BriefStereoMatcher>> MakeBriefStereoMatcher(
     const BriefStereoOptions& options = {});
 
 }  // namespace vo
