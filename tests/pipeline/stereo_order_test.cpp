@@ -8,10 +8,14 @@
 
 #include <cstdlib>
 #include <string>
+#include <utility>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
+#include "vo/config.h"
+#include "vo/io/kitti.h"
+#include "vo/pipeline.h"
 #include "vo/sim/world.h"
 
 namespace vo {
@@ -52,6 +56,36 @@ TEST(StereoOrder, EverySyntheticScenario) {
       ASSERT_TRUE(sim::RenderStereo(*sc->world, sc->camera, sc->T_world_cam[i], {}, 1, &f).ok());
       ExpectOrderFound(f.left, f.right, std::string(name) + " frame " + std::to_string(i));
     }
+  }
+}
+
+// End to end: every preset on KITTI frames with the two images exchanged
+// fails its frames and says why; the right order never carries the hint.
+TEST(StereoOrder, PipelineSaysSwappedOnFailedFrames) {
+  StatusOr<KittiSequence> seq = KittiSequence::Open(KittiDir());
+  if (!seq.ok()) GTEST_SKIP() << "KITTI sequence not found: " << seq.status().message();
+  for (const char* preset : {"best", "jpl", "johansson"}) {
+    StatusOr<ConfigNode> root =
+        ConfigNode::LoadFile(std::string(VO_SOURCE_DIR) + "/configs/" + preset + ".yaml");
+    ASSERT_TRUE(root.ok()) << root.status().message();
+    PipelineBuilder b;
+    ASSERT_TRUE(b.FromConfig(*root).ok());
+    b.SetCamera(seq->camera());
+    StatusOr<Pipeline> pipe = b.Build();
+    ASSERT_TRUE(pipe.ok()) << pipe.status().message();
+    int hinted = 0;
+    for (int i = 0; i < 3; ++i) {
+      StatusOr<StereoFrame> f = seq->Read(i);
+      ASSERT_TRUE(f.ok()) << f.status().message();
+      std::swap(f->left, f->right);
+      StatusOr<MotionResult> r = pipe->Process(*f);
+      ASSERT_TRUE(r.ok()) << r.status().message();
+      if (i > 0 && !r->success &&
+          r->failure_reason.find("image_0 and image_1) swapped?") != std::string::npos) {
+        ++hinted;
+      }
+    }
+    EXPECT_EQ(hinted, 2) << preset;
   }
 }
 
