@@ -9,7 +9,12 @@
 #include <sstream>
 #include <string>
 
+#include <fstream>
+#include <vector>
+
+#include "vo/eval/consistency.h"
 #include "vo/eval/metrics.h"
+#include "vo/io/covariance.h"
 #include "vo/io/trajectory.h"
 
 namespace {
@@ -29,6 +34,13 @@ void Usage(std::FILE* f) {
                "  --rebase           re-base both trajectories to their first pose\n"
                "  --json             print one JSON object instead of the summary\n"
                "  --plot DIR         write DIR/trajectory_top.png and DIR/t_err_over_distance.png\n"
+               "                     (and DIR/errors_sigma.png with a motion covariance)\n"
+               "  --cov FILE         covariances of T_prev_curr (vo_run's covariance.txt;\n"
+               "                     default: covariance.txt beside --est, when present)\n"
+               "  --cov-world FILE   covariances of T_world_cam (default: covariance_world.txt\n"
+               "                     beside --est, when present)\n"
+               "  --stats FILE       vo_run's stats.csv: only its success frames are checked\n"
+               "                     against the covariances (default: beside --est, when present)\n"
                "  --help             this text\n");
 }
 
@@ -37,10 +49,118 @@ int Fail(const std::string& msg) {
   return 1;
 }
 
+// `explicit_path` if given, else `name` beside the estimate when it exists.
+std::string Beside(const std::string& explicit_path, const std::string& est_path,
+                   const std::string& name) {
+  if (!explicit_path.empty()) return explicit_path;
+  const std::filesystem::path p = std::filesystem::path(est_path).parent_path() / name;
+  std::error_code ec;
+  return std::filesystem::exists(p, ec) ? p.string() : std::string();
+}
+
+// stats.csv's success column, one entry per data row.
+vo::StatusOr<std::vector<bool>> ReadSuccess(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return vo::NotFoundError(path + ": cannot open");
+  std::string line;
+  if (!std::getline(in, line)) return vo::InvalidArgumentError(path + ": empty");
+  std::stringstream header(line);
+  int column = -1;
+  std::string name;
+  for (int k = 0; std::getline(header, name, ','); ++k) {
+    if (name == "success") column = k;
+  }
+  if (column < 0) return vo::InvalidArgumentError(path + ":1: no 'success' column");
+  std::vector<bool> ok;
+  for (int row = 2; std::getline(in, line); ++row) {
+    std::stringstream ss(line);
+    std::string cell;
+    for (int k = 0; k <= column && std::getline(ss, cell, ','); ++k) {
+    }
+    if (cell != "0" && cell != "1") {
+      return vo::InvalidArgumentError(path + ":" + std::to_string(row) + ": success '" + cell +
+                                      "' is not 0 or 1");
+    }
+    ok.push_back(cell == "1");
+  }
+  return ok;
+}
+
+// The covariances of `path` as one matrix per frame (n frames, rows by index).
+vo::StatusOr<std::vector<vo::Matrix6d>> CovariancesPerFrame(const std::string& path, std::size_t n) {
+  auto file = vo::ReadCovarianceFile(path);
+  if (!file.ok()) return file.status();
+  if (file->index.size() != n) {
+    return vo::InvalidArgumentError(path + " has " + std::to_string(file->index.size()) +
+                                    " lines for " + std::to_string(n) + " frames");
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (file->index[i] != static_cast<std::int64_t>(i)) {
+      return vo::InvalidArgumentError(path + ": line " + std::to_string(i + 1) + " is frame " +
+                                      std::to_string(file->index[i]) + ", expected " +
+                                      std::to_string(i));
+    }
+  }
+  return file->covariance;
+}
+
+struct CovarianceReport {
+  std::string json;  // ", \"motion_covariance\": {...}" etc., or ""
+  std::string text;
+};
+
+// The issue-16 checks of the covariance files that are given or found.
+vo::StatusOr<CovarianceReport> CheckCovarianceFiles(const std::vector<Eigen::Isometry3d>& g,
+                                                    const std::vector<Eigen::Isometry3d>& e,
+                                                    const std::string& cov_path,
+                                                    const std::string& world_path,
+                                                    const std::string& stats_path,
+                                                    const std::string& plot_dir) {
+  CovarianceReport r;
+  std::vector<bool> use;
+  if (!stats_path.empty()) {
+    auto s = ReadSuccess(stats_path);
+    if (!s.ok()) return s.status();
+    if (s->size() != e.size()) {
+      return vo::InvalidArgumentError(stats_path + " has " + std::to_string(s->size()) +
+                                      " rows for " + std::to_string(e.size()) + " frames");
+    }
+    use = *s;
+  }
+  const struct {
+    const std::string& path;
+    vo::eval::CovarianceOf of;
+    const char* key;
+  } checks[] = {{cov_path, vo::eval::CovarianceOf::kMotion, "motion_covariance"},
+                {world_path, vo::eval::CovarianceOf::kWorld, "world_covariance"}};
+  for (const auto& ck : checks) {
+    if (ck.path.empty()) continue;
+    auto cov = CovariancesPerFrame(ck.path, e.size());
+    if (!cov.ok()) return cov.status();
+    auto c = vo::eval::CheckCovariances(g, e, *cov, ck.of, use);
+    if (!c.ok()) return vo::Status(c.status()).WithContext(ck.path);
+    const bool world = ck.of == vo::eval::CovarianceOf::kWorld;
+    r.json += std::string(", \"") + ck.key + "\": " + vo::eval::ConsistencyToJson(*c, world);
+    char buf[256];
+    std::snprintf(buf, sizeof(buf),
+                  "%s: %d frames, mean NEES %.3f (calibrated: [%.3f, %.3f]%s), beyond 3 / 5 "
+                  "sigma on some axis %.2f / %.2f %%\n",
+                  ck.key, c->frames, c->mean_nees, c->lower95, c->upper95,
+                  world ? ", not claimed: errors correlated" : "", c->any_axis_beyond3_pct,
+                  c->any_axis_beyond5_pct);
+    r.text += buf;
+    if (!world && !plot_dir.empty()) {
+      vo::Status s = vo::eval::PlotErrorsWithSigma(plot_dir + "/errors_sigma.png", *c);
+      if (!s.ok()) return s;
+    }
+  }
+  return r;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string gt_path, est_path, format = "kitti", plot_dir;
+  std::string gt_path, est_path, format = "kitti", plot_dir, cov_path, world_path, stats_path;
   bool json = false;
   double max_dt = 0.01;
   vo::eval::EvalOptions options;
@@ -65,6 +185,12 @@ int main(int argc, char** argv) {
       if (!value(&est_path)) return Fail("--est needs a file");
     } else if (a == "--format") {
       if (!value(&format)) return Fail("--format needs kitti or tum");
+    } else if (a == "--cov") {
+      if (!value(&cov_path)) return Fail("--cov needs a file");
+    } else if (a == "--cov-world") {
+      if (!value(&world_path)) return Fail("--cov-world needs a file");
+    } else if (a == "--stats") {
+      if (!value(&stats_path)) return Fail("--stats needs a file");
     } else if (a == "--plot") {
       if (!value(&plot_dir)) return Fail("--plot needs a folder");
     } else if (a == "--normalize") {
@@ -124,10 +250,22 @@ int main(int argc, char** argv) {
       if (!s.ok()) return Fail(s.message());
     }
   }
+  CovarianceReport cov;
+  if (*fmt == vo::TrajectoryFormat::kKitti) {
+    auto r = CheckCovarianceFiles(g, e, Beside(cov_path, est_path, "covariance.txt"),
+                                  Beside(world_path, est_path, "covariance_world.txt"),
+                                  Beside(stats_path, est_path, "stats.csv"), plot_dir);
+    if (!r.ok()) return Fail(r.status().message());
+    cov = *r;
+  } else if (!cov_path.empty() || !world_path.empty()) {
+    return Fail("--cov and --cov-world need --format kitti (one line per frame)");
+  }
   if (json) {
-    std::printf("%s\n", vo::eval::EvaluationToJson(*ev).c_str());
+    std::string j = vo::eval::EvaluationToJson(*ev);
+    j.insert(j.rfind('}'), cov.json);
+    std::printf("%s\n", j.c_str());
   } else {
-    std::printf("%s", vo::eval::EvaluationSummary(*ev).c_str());
+    std::printf("%s%s", vo::eval::EvaluationSummary(*ev).c_str(), cov.text.c_str());
   }
   return 0;
 }

@@ -6,6 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "vo/eval/consistency.h"
 #include "vo/eval/metrics.h"
 
 namespace vo {
@@ -118,6 +119,38 @@ Status PlotErrorOverDistance(const std::string& png_path, const Evaluation& e,
     cv::putText(img, "L=" + Fmt(e.segment_lengths_m[li]) + " m",
                 cv::Point(a.W - a.margin - 90, a.margin + 18 * static_cast<int>(li + 1)),
                 cv::FONT_HERSHEY_SIMPLEX, 0.45, c, 1, cv::LINE_AA);
+  }
+  return Save(png_path, img);
+}
+
+Status PlotErrorsWithSigma(const std::string& png_path, const CovarianceConsistency& c) {
+  if (c.frame.empty()) return InvalidArgumentError(png_path + ": no frames to plot");
+  // Six panels (rows): rotation in degrees, translation in metres.
+  const char* names[6] = {"rx [deg]", "ry [deg]", "rz [deg]", "tx [m]", "ty [m]", "tz [m]"};
+  const int W = 900, H = 200;
+  cv::Mat img(6 * H, W, CV_8UC3, cv::Scalar(255, 255, 255));
+  const double f0 = c.frame.front(), f1 = std::max<double>(c.frame.back(), f0 + 1);
+  for (int k = 0; k < 6; ++k) {
+    const double unit = k < 3 ? 180.0 / M_PI : 1.0;
+    double ymax = 0.0;
+    for (std::size_t i = 0; i < c.frame.size(); ++i) {
+      ymax = std::max({ymax, std::abs(c.error[i][k]) * unit, 3.0 * c.sigma[i][k] * unit});
+    }
+    if (!(ymax > 0.0) || !std::isfinite(ymax)) ymax = 1.0;
+    Axes a{f0, f1, -1.1 * ymax, 1.1 * ymax, W, H, 60};
+    cv::Mat panel = img(cv::Rect(0, k * H, W, H));
+    DrawFrame(&panel, a, k == 5 ? "frame" : "", names[k],
+              k == 0 ? "error per frame (blue) and +-3 sigma of its covariance (grey)" : "");
+    std::vector<cv::Point> up, down, err;
+    for (std::size_t i = 0; i < c.frame.size(); ++i) {
+      const double s3 = 3.0 * c.sigma[i][k] * unit;
+      up.push_back(a.ToPx(c.frame[i], s3));
+      down.push_back(a.ToPx(c.frame[i], -s3));
+      err.push_back(a.ToPx(c.frame[i], c.error[i][k] * unit));
+    }
+    cv::polylines(panel, up, false, cv::Scalar(150, 150, 150), 1, cv::LINE_AA);
+    cv::polylines(panel, down, false, cv::Scalar(150, 150, 150), 1, cv::LINE_AA);
+    cv::polylines(panel, err, false, cv::Scalar(200, 60, 0), 1, cv::LINE_AA);
   }
   return Save(png_path, img);
 }

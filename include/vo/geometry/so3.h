@@ -68,6 +68,16 @@ inline Matrix6d Adjoint(const Eigen::Isometry3d& X) {
   return A;
 }
 
+/// First-order covariance of T_world_curr = T_world_prev * T_prev_curr
+/// (types.h convention, right perturbations, the two errors independent):
+/// T_world_prev Exp(e) T_prev_curr Exp(d) = T_world_curr Exp(Ad(T_prev_curr^-1) e + d),
+/// so Sigma_curr = A Sigma_prev A^T + Sigma_motion with A = Ad(T_prev_curr^-1).
+inline Matrix6d ComposeCovariance(const Matrix6d& world_prev, const Eigen::Isometry3d& T_prev_curr,
+                                  const Matrix6d& motion) {
+  const Matrix6d A = Adjoint(T_prev_curr.inverse());
+  return A * world_prev * A.transpose() + motion;
+}
+
 /// Re-orthonormalises a nearly orthonormal matrix (SVD projection, det = +1).
 Eigen::Matrix3d NearestRotation(const Eigen::Matrix3d& M);
 

@@ -1,0 +1,66 @@
+// Copyright (c) 2026 The vo authors. BSD-3-Clause.
+//
+// Is a reported covariance honest? (issue 16.) For each frame with a usable
+// covariance: the error delta of the estimate against the ground truth
+// (types.h convention: T_true = T_est Exp(delta)), its NEES
+// delta^T Sigma^-1 delta, and per axis |delta_k| / sigma_k. A calibrated
+// Gaussian gives a mean NEES of 6 (the 95 % band of the mean from chi2(6N)),
+// 0.27 % of frames beyond 3 sigma and 0.00006 % beyond 5 sigma on one axis.
+// * motion: delta of T_prev_curr (covariance.txt);
+// * world: delta of T_world_curr (covariance_world.txt), whose errors are
+//   correlated along the run (no band is claimed for their mean).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "vo/status.h"
+#include "vo/types.h"
+
+namespace vo {
+namespace eval {
+
+struct CovarianceConsistency {
+  int frames = 0;   ///< frames evaluated
+  int skipped = 0;  ///< frames not evaluated: masked out, covariance not finite or not positive definite
+  std::vector<int> frame;         ///< evaluated frame numbers (0-based line of the trajectory)
+  std::vector<Vector6d> error;    ///< delta per evaluated frame
+  std::vector<Vector6d> sigma;    ///< sqrt(diag Sigma) per evaluated frame
+  std::vector<double> nees;       ///< per evaluated frame
+  double mean_nees = 0.0;
+  double lower95 = 0.0, upper95 = 0.0;  ///< chi2_{0.025, 0.975}(6N) / N
+  std::array<double, 6> beyond3_pct{};  ///< share of frames with |delta_k| > 3 sigma_k, per axis
+  std::array<double, 6> beyond5_pct{};
+  double any_axis_beyond3_pct = 0.0;    ///< frames beyond 3 sigma on at least one axis
+  double any_axis_beyond5_pct = 0.0;
+};
+
+enum class CovarianceOf { kMotion, kWorld };
+
+/// gt, est: T_world_cam per frame (same frames). covariance: per frame, of
+/// T_prev_curr (kMotion; frame 0 is never evaluated) or of T_world_cam
+/// (kWorld). use (may be empty): per frame, false = skip (e.g. failed frames).
+/// Errors: size mismatches, nothing evaluated.
+StatusOr<CovarianceConsistency> CheckCovariances(const std::vector<Eigen::Isometry3d>& gt,
+                                                 const std::vector<Eigen::Isometry3d>& est,
+                                                 const std::vector<Matrix6d>& covariance,
+                                                 CovarianceOf of,
+                                                 const std::vector<bool>& use = {});
+
+/// A JSON object: frames, skipped, mean_nees, lower95, upper95,
+/// beyond_3sigma_pct [6], beyond_5sigma_pct [6], any_axis_beyond_3sigma_pct,
+/// any_axis_beyond_5sigma_pct; with nees_at_frames (every 100th evaluated
+/// frame number -> NEES) when `with_nees_at` is true.
+std::string ConsistencyToJson(const CovarianceConsistency& c, bool with_nees_at = false);
+
+/// PNG: one panel per axis (rx ry rz in deg, tx ty tz in m) of the error per
+/// evaluated frame with its +-3 sigma envelope. Errors name the file.
+Status PlotErrorsWithSigma(const std::string& png_path, const CovarianceConsistency& c);
+
+}  // namespace eval
+}  // namespace vo
