@@ -13,4 +13,6 @@ cmake --install build --prefix build/install >/dev/null
 cmake -S tests/consumer -B build/consumer -DCMAKE_PREFIX_PATH="$PWD/build/install" -DCMAKE_BUILD_TYPE=Release
 cmake --build build/consumer -j2
 LD_LIBRARY_PATH="$PWD/build/install/lib:${LD_LIBRARY_PATH:-}" ./build/consumer/vo_consumer tests/consumer/consumer.yaml
+# The installed programs run from their prefix alone (RUNPATH $ORIGIN/../lib).
+env -u LD_LIBRARY_PATH ./build/install/bin/vo_run --help >/dev/null
 echo "all tests passed"

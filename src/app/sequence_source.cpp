@@ -1,0 +1,154 @@
+// Copyright (c) 2026 The vo authors. BSD-3-Clause.
+//
+// OpenSequence: KITTI, EuRoC or a synthetic scenario behind one
+// SequenceSource, with the frame range applied.
+#include <algorithm>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "vo/app/run.h"
+#include "vo/io/euroc.h"
+#include "vo/io/kitti.h"
+#include "vo/sim/world.h"
+
+namespace vo {
+namespace {
+
+// The selected indices first, first + step, … up to last (-1: n - 1).
+std::vector<int> SelectFrames(const RunOptions& o, int n) {
+  const int last = o.last < 0 ? n - 1 : std::min(o.last, n - 1);
+  std::vector<int> idx;
+  for (int i = o.first; i <= last; i += o.step) idx.push_back(i);
+  return idx;
+}
+
+StatusOr<SequenceSource> OpenKitti(const RunOptions& o) {
+  KittiOptions ko;
+  ko.first = o.first;
+  ko.last = o.last;
+  ko.step = o.step;
+  VO_RETURN_IF_ERROR(ko.Validate());
+  VO_ASSIGN_OR_RETURN(KittiSequence seq, KittiSequence::Open(o.kitti, ko));
+  auto shared = std::make_shared<KittiSequence>(std::move(seq));
+  SequenceSource src;
+  src.size = shared->size();
+  src.camera = shared->camera();
+  src.ground_truth = shared->ground_truth();
+  src.timestamps = shared->timestamps();
+  src.read = [shared](int i) { return shared->Read(i); };
+  return src;
+}
+
+StatusOr<SequenceSource> OpenEuroc(const RunOptions& o) {
+  SequenceSource src;
+  VO_ASSIGN_OR_RETURN(EurocSequence seq, EurocSequence::Open(o.euroc));
+  if (o.imu_prior && o.gyro_bias_seconds > 0 && seq.size() > 0) {
+    // The platform is assumed still for the first S seconds: their mean gyro
+    // rate is the bias (EuRoC sequences start on the ground).
+    const std::int64_t t0 = seq.timestamp_ns(0);
+    const std::int64_t t1 = t0 + static_cast<std::int64_t>(o.gyro_bias_seconds * 1e9);
+    VO_ASSIGN_OR_RETURN(Eigen::Vector3d bias, seq.MeanGyro(t0, t1));
+    EurocOptions eo;
+    eo.gyro_bias = {bias.x(), bias.y(), bias.z()};
+    VO_ASSIGN_OR_RETURN(seq, EurocSequence::Open(o.euroc, eo));
+    src.warnings.push_back("gyro bias from the first " + std::to_string(o.gyro_bias_seconds) +
+                           " s: " + std::to_string(bias.x()) + " " + std::to_string(bias.y()) +
+                           " " + std::to_string(bias.z()) + " rad/s");
+  }
+  auto shared = std::make_shared<EurocSequence>(std::move(seq));
+  const bool use_imu = o.imu_prior;
+  const std::vector<int> idx = SelectFrames(o, shared->size());
+  src.size = static_cast<int>(idx.size());
+  src.camera = shared->camera();
+  for (const std::string& w : shared->warnings()) src.warnings.push_back(w);
+  if (src.size <= 0) return InvalidArgumentError("--first/--last select no EuRoC frame");
+  if (shared->has_ground_truth() &&
+      static_cast<int>(shared->ground_truth().size()) == shared->size()) {
+    const Eigen::Isometry3d T0_inv =
+        shared->ground_truth()[static_cast<std::size_t>(idx.front())].inverse();
+    for (int i : idx) src.ground_truth.push_back(T0_inv * shared->ground_truth()[static_cast<std::size_t>(i)]);
+  }
+  for (int i : idx) {
+    src.timestamps.push_back(
+        1e-9 * static_cast<double>(shared->timestamp_ns(i) - shared->timestamp_ns(idx.front())));
+  }
+  src.read = [shared, idx, use_imu](int i) -> StatusOr<StereoFrame> {
+    VO_ASSIGN_OR_RETURN(StereoFrame f, shared->Read(idx[static_cast<std::size_t>(i)]));
+    f.index = i;
+    f.prior = MotionPrior();
+    if (use_imu && i > 0) {
+      // Gyro rotation prior between the two selected frames, when the IMU is there.
+      auto prior = shared->GyroPrior(shared->timestamp_ns(idx[static_cast<std::size_t>(i - 1)]),
+                                     shared->timestamp_ns(idx[static_cast<std::size_t>(i)]));
+      if (prior.ok()) f.prior = *prior;
+    }
+    return f;
+  };
+  return src;
+}
+
+StatusOr<SequenceSource> OpenSimulated(const RunOptions& o) {
+  const std::string name = o.simulate.empty() ? "drive" : o.simulate;
+  VO_ASSIGN_OR_RETURN(sim::Scenario sc,
+                      sim::MakeScenario(name, o.frames, static_cast<std::uint64_t>(o.seed)));
+  auto shared = std::make_shared<sim::Scenario>(std::move(sc));
+  const std::vector<int> idx = SelectFrames(o, static_cast<int>(shared->T_world_cam.size()));
+  if (idx.empty()) return InvalidArgumentError("--first/--last select no synthetic frame");
+  SequenceSource src;
+  src.size = static_cast<int>(idx.size());
+  src.camera = shared->camera;
+  const Eigen::Isometry3d T0_inv = shared->T_world_cam[static_cast<std::size_t>(idx.front())].inverse();
+  for (int i : idx) {
+    src.ground_truth.push_back(T0_inv * shared->T_world_cam[static_cast<std::size_t>(i)]);
+    src.timestamps.push_back(shared->frame_interval_s * (i - idx.front()));
+  }
+  const std::uint64_t seed = static_cast<std::uint64_t>(o.seed);
+  sim::RenderOptions ro;
+  ro.noise_sigma = o.noise;
+  ro.blur_sigma = o.blur;
+  ro.gain_jitter = o.gain_jitter;
+  src.read = [shared, idx, seed, ro](int i) -> StatusOr<StereoFrame> {
+    StereoFrame f;
+    const int k = idx[static_cast<std::size_t>(i)];
+    VO_RETURN_IF_ERROR(sim::RenderStereo(*shared->world, shared->camera,
+                                         shared->T_world_cam[static_cast<std::size_t>(k)], ro,
+                                         seed * 1000003ull + static_cast<std::uint64_t>(k), &f));
+    f.index = i;
+    f.timestamp = shared->frame_interval_s * k;
+    return f;
+  };
+  return src;
+}
+
+}  // namespace
+
+Status RunOptions::Validate() const {
+  const int sources = !kitti.empty() + !euroc.empty() + !simulate.empty();
+  if (sources > 1) {
+    return InvalidArgumentError("RunOptions: give only one of kitti, euroc, simulate");
+  }
+  VO_VALIDATE(!config.empty(), "RunOptions::config", config);
+  VO_VALIDATE(first >= 0, "RunOptions::first", first);
+  VO_VALIDATE(last == -1 || last >= first, "RunOptions::last", last);
+  VO_VALIDATE(step >= 1, "RunOptions::step", step);
+  VO_VALIDATE(frames == -1 || frames >= 2, "RunOptions::frames", frames);
+  VO_VALIDATE(seed >= 0, "RunOptions::seed", seed);
+  VO_VALIDATE(noise >= 0 && noise <= 100, "RunOptions::noise", noise);
+  VO_VALIDATE(blur >= 0 && blur <= 50, "RunOptions::blur", blur);
+  VO_VALIDATE(gain_jitter >= 0 && gain_jitter < 1, "RunOptions::gain_jitter", gain_jitter);
+  VO_VALIDATE(gyro_bias_seconds >= 0 && gyro_bias_seconds < 3600, "RunOptions::gyro_bias_seconds",
+              gyro_bias_seconds);
+  for (double l : lengths) VO_VALIDATE(l > 0, "RunOptions::lengths", l);
+  return OkStatus();
+}
+
+StatusOr<SequenceSource> OpenSequence(const RunOptions& options) {
+  VO_RETURN_IF_ERROR(options.Validate());
+  if (!options.kitti.empty()) return OpenKitti(options);
+  if (!options.euroc.empty()) return OpenEuroc(options);
+  return OpenSimulated(options);
+}
+
+}  // namespace vo
