@@ -21,7 +21,28 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d features2d)
 find_package(Threads REQUIRED)
 
+# The Python module (python/): on when pybind11 and a Python with its
+# development files are found. Debian's /usr/bin/python3 is preferred: it is
+# the interpreter that sees Debian's numpy, pytest and distributed (a pyenv
+# or venv python3 earlier on PATH usually does not). Override with
+# -DPython3_EXECUTABLE=...
+if(VO_IS_TOP_LEVEL AND NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python for the vo module and its tests")
+endif()
+find_package(Python3 COMPONENTS Interpreter Development.Module QUIET)
+if(Python3_FOUND)
+  find_package(pybind11 CONFIG QUIET)
+endif()
+set(_vo_python_default OFF)
+if(VO_IS_TOP_LEVEL AND Python3_FOUND AND pybind11_FOUND)
+  set(_vo_python_default ON)
+endif()
+option(VO_BUILD_PYTHON "Build the Python module vo (pybind11)" ${_vo_python_default})
+
 add_subdirectory(src)
+if(VO_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(VO_BUILD_EXAMPLES)
   add_subdirectory(examples)
