@@ -4,7 +4,8 @@
 #   scripts/sanitize.sh [target-regex]
 #
 # Configures build-asan/ with -DVO_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo
-# (examples and benchmarks off), builds the library and every test (each
+# (examples, benchmarks and the Python module off: an instrumented extension
+# cannot load into an uninstrumented python), builds the library and every test (each
 # build step under /tmp/vo-build.lock, one test folder at a time so other
 # builds in the tree can interleave), then runs ctest. With an argument, only
 # the test executables whose target name (vo_<folder>_<name>_test) matches the
@@ -15,7 +16,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 regex=${1:-}
 cmake -S . -B build-asan -DVO_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DVO_BUILD_EXAMPLES=OFF -DVO_BUILD_BENCHMARKS=OFF >/dev/null
+  -DVO_BUILD_EXAMPLES=OFF -DVO_BUILD_BENCHMARKS=OFF -DVO_BUILD_PYTHON=OFF >/dev/null
 flock /tmp/vo-build.lock cmake --build build-asan --target vo -j2
 # One folder of tests per lock hold.
 for dir in tests/*/; do
