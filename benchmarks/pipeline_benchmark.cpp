@@ -11,7 +11,9 @@
 // first frame (detection only, no motion) is processed with the timer paused,
 // so items = frames with a motion estimate and items_per_second = fps, the
 // same frames vo_run averages its "ms/frame" over. Counters: ms_per_frame
-// (wall clock, from the timer), and the mean ms per frame of every stage from
+// (wall clock, from the timer), outside_us_per_call (the part of a Process()
+// call that MotionResult::total_ms does not cover), and the mean ms per frame
+// of every stage from
 // MotionResult::stages ("detector.fast_grid", "motion_solver.ml", ...; a stage
 // called twice per frame, like the JPL stereo re-match, is summed).
 //
@@ -136,6 +138,7 @@ void BM_Pipeline(benchmark::State& state, const std::string& preset) {
   std::map<std::string, double> stage_ms;  // summed over timed frames
   std::int64_t timed_frames = 0, failed = 0, inliers = 0;
   double wall_ms = 0.0;  // the timed part of every iteration
+  double outside_ms = 0.0;  // Process() wall time not in MotionResult::total_ms
   for (auto _ : state) {
     state.PauseTiming();
     pipeline->Reset();
@@ -147,7 +150,10 @@ void BM_Pipeline(benchmark::State& state, const std::string& preset) {
     }
     const auto t0 = std::chrono::steady_clock::now();
     for (std::size_t i = 1; i < data.frames.size(); ++i) {
+      const auto c0 = std::chrono::steady_clock::now();
       auto r = pipeline->Process(data.frames[i]);
+      outside_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - c0)
+                        .count() - (r.ok() ? r->total_ms : 0.0);
       if (!r.ok()) {
         state.SkipWithError(r.status().message().c_str());
         return;
@@ -166,6 +172,10 @@ void BM_Pipeline(benchmark::State& state, const std::string& preset) {
   const double n = static_cast<double>(std::max<std::int64_t>(timed_frames, 1));
   // Wall-clock ms per frame over the timed frames (steady_clock).
   state.counters["ms_per_frame"] = wall_ms / n;
+  // The part of a Process() call outside its own timer (argument checks, the
+  // result's return): what benchmarks/python_overhead.py compares its
+  // binding against.
+  state.counters["outside_us_per_call"] = 1e3 * outside_ms / n;
   for (const auto& [name, ms] : stage_ms) state.counters[name] = ms / n;
   state.counters["failed_frames"] = static_cast<double>(failed) / state.iterations();
   state.counters["inliers_per_frame"] = static_cast<double>(inliers) / n;

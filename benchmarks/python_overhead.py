@@ -13,10 +13,11 @@ DoNotOptimize on it), and vo.set_num_threads(1) as in the C++ benchmark.
 The two alternate for --rounds rounds (each about --seconds long) so that the
 load of a shared machine hits both alike; the figure is the median over
 rounds of each side (min in brackets). A load-independent figure comes with
-it: the binding's own cost per call, wall time of pipe.process() minus the
-pipeline's MotionResult.total_ms (which times Process() inside C++), i.e. the
-argument checks, the no-copy image views, the GIL release and the result
-object.
+it: the binding's own cost per call, the wall time of pipe.process() minus
+the pipeline's MotionResult.total_ms (which times Process() inside C++), less
+the same quantity in the C++ loop (the benchmark's outside_us_per_call
+counter: Process()'s own checks and return); what remains is the argument
+checks, the no-copy image views, the GIL release and the result object.
 
     /usr/bin/python3 benchmarks/python_overhead.py [--preset best] [--rounds 5]
 
@@ -40,7 +41,7 @@ def cpp_ms_per_frame(binary, preset, seconds):
                           f"--benchmark_min_time={seconds}", "--benchmark_format=json"],
                          check=True, capture_output=True, text=True).stdout
     bench = json.loads(out)["benchmarks"][0]
-    return bench["ms_per_frame"]
+    return bench["ms_per_frame"], bench["outside_us_per_call"] * 1e-3
 
 
 def python_ms_per_frame(vo, pipe, frames, seconds):
@@ -80,10 +81,12 @@ def main():
     pipe = vo.Pipeline.from_config(ROOT / "configs" / f"{args.preset}.yaml", seq.camera)
     cpp, py, binding = [], [], []
     for k in range(args.rounds):
-        cpp.append(cpp_ms_per_frame(args.benchmark, args.preset, args.seconds))
-        ms, cost = python_ms_per_frame(vo, pipe, frames, args.seconds)
+        ms, cpp_outside = cpp_ms_per_frame(args.benchmark, args.preset, args.seconds)
+        cpp.append(ms)
+        ms, py_outside = python_ms_per_frame(vo, pipe, frames, args.seconds)
         py.append(ms)
-        binding.append(cost)
+        binding.append(py_outside - cpp_outside)
+        cost = binding[-1]
         print(f"round {k + 1}: C++ {cpp[-1]:.3f} ms/frame, Python {py[-1]:.3f} ms/frame, "
               f"binding {cost * 1e3:.1f} us/call", file=sys.stderr)
     c, q, b = statistics.median(cpp), statistics.median(py), statistics.median(binding)
