@@ -1,6 +1,6 @@
 # pytest files of the Python module, one ctest each, run with the interpreter
 # the module was built for and the build's package folder first on the path.
-if(NOT VO_BUILD_PYTHON OR NOT VO_BUILD_EXAMPLES)
+if(NOT VO_PYTHON_ENABLED OR NOT VO_BUILD_EXAMPLES)
   return()
 endif()
 set(_env
