@@ -183,9 +183,10 @@ PYBIND11_MODULE(_vo, m) {
   using namespace vo::python;
   m.doc() = "vo: stereo visual odometry (C++ core; see the package docstring of vo).";
   RegisterExceptions(m);
+  // Types before the functions that name them, so signatures read vo.Frame.
   BindCamera(m);
-  BindPipeline(m);
   BindSequences(m);
+  BindPipeline(m);
   BindRun(m);
   m.def("stages", &Stages, R"doc(The registered stage implementations per kind, sorted:
 {"detector": [...], "stereo_matcher": [...], "tracker": [...],

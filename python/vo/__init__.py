@@ -46,6 +46,11 @@ from ._vo import (  # noqa: F401  (the public API)
     stages,
 )
 
+# help() and repr() name the public module, not the extension.
+for _cls in (Error, EurocSequence, Frame, KittiSequence, MotionResult, Pipeline, StereoCamera):
+    _cls.__module__ = "vo"
+del _cls
+
 __all__ = [
     "DataLossError", "Error", "EurocSequence", "FailedPreconditionError", "Frame",
     "InternalError", "InvalidArgumentError", "KittiSequence", "MotionResult", "NotFoundError",
