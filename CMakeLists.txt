@@ -26,7 +26,38 @@ if(VO_BUILD_TESTS)
 endif()
 vo_add_pch_owners()
 
+# The Python module (python/): on when pybind11 and a Python with its
+# development files are found. Debian's /usr/bin/python3 is preferred: it is
+# the interpreter that sees Debian's numpy, pytest and distributed (a pyenv
+# or venv python3 earlier on PATH usually does not). Override with
+# -DPython3_EXECUTABLE=...
+if(VO_IS_TOP_LEVEL AND NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python for the vo module and its tests")
+endif()
+find_package(Python3 COMPONENTS Interpreter Development.Module QUIET)
+if(Python3_FOUND)
+  find_package(pybind11 CONFIG QUIET)
+endif()
+# AUTO (the default) decides at every configure, so a build folder configured
+# before pybind11 was installed picks the module up later.
+set(VO_BUILD_PYTHON AUTO CACHE STRING
+    "Build the Python module vo (pybind11): ON, OFF, or AUTO = ON when pybind11 and the Python development files are found")
+set_property(CACHE VO_BUILD_PYTHON PROPERTY STRINGS AUTO ON OFF)
+if(VO_BUILD_PYTHON STREQUAL "AUTO")
+  set(VO_PYTHON_ENABLED OFF)
+  if(VO_IS_TOP_LEVEL AND Python3_FOUND AND pybind11_FOUND)
+    set(VO_PYTHON_ENABLED ON)
+  endif()
+elseif(VO_BUILD_PYTHON)
+  set(VO_PYTHON_ENABLED ON)
+else()
+  set(VO_PYTHON_ENABLED OFF)
+endif()
+
 add_subdirectory(src)
+if(VO_PYTHON_ENABLED)
+  add_subdirectory(python)
+endif()
 
 if(VO_BUILD_EXAMPLES)
   add_subdirectory(examples)
