@@ -119,8 +119,10 @@ struct MotionResult {
   /// Motion since the previous frame. On failure: the fallback used (prior,
   /// constant velocity or identity, see `fallback`).
   Eigen::Isometry3d T_prev_curr = Eigen::Isometry3d::Identity();
+  /// Of T_prev_curr. On failure: the assumed 1-sigma spread of the fallback
+  /// motion (covariance_valid stays false: nothing was measured).
   Matrix6d covariance = Matrix6d::Identity();
-  bool covariance_valid = false;  ///< false: covariance is "unknown"
+  bool covariance_valid = false;  ///< false: covariance is "unknown" (or a fallback's spread)
   std::string fallback;           ///< "", "prior", "constant_velocity", "identity"
   Eigen::Isometry3d T_world_curr = Eigen::Isometry3d::Identity();
   int num_features = 0;    ///< stereo features in the current frame

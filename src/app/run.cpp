@@ -16,6 +16,7 @@
 
 #include "vo/app/run.h"
 #include "vo/config.h"
+#include "vo/io/covariance.h"
 #include "vo/io/trajectory.h"
 #include "vo/pipeline.h"
 
@@ -26,17 +27,20 @@ namespace {
 struct RunWriters {
   std::unique_ptr<TrajectoryWriter> kitti, tum;
   std::unique_ptr<FrameStatsWriter> stats;
+  std::unique_ptr<CovarianceWriter> covariance;
 
   Status Append(double t, const MotionResult& r) {
     if (!kitti) return OkStatus();
     VO_RETURN_IF_ERROR(kitti->Append(t, r.T_world_curr));
     VO_RETURN_IF_ERROR(tum->Append(t, r.T_world_curr));
+    VO_RETURN_IF_ERROR(covariance->Append(r.T_prev_curr, r.covariance));
     return stats->Append(r);
   }
   void Close() {
     if (!kitti) return;
     (void)kitti->Close();
     (void)tum->Close();
+    (void)covariance->Close();
     (void)stats->Close();
   }
 };
@@ -59,6 +63,8 @@ StatusOr<RunWriters> OpenWriters(const std::string& out, const Pipeline& pipelin
                                                       TrajectoryFormat::kKitti));
   VO_ASSIGN_OR_RETURN(w.tum, TrajectoryWriter::Open(out + "/trajectory_tum.txt",
                                                     TrajectoryFormat::kTum));
+  VO_ASSIGN_OR_RETURN(w.covariance, CovarianceWriter::Open(out + "/covariance.txt",
+                                                           out + "/covariance_world.txt"));
   VO_ASSIGN_OR_RETURN(w.stats, FrameStatsWriter::Open(out + "/stats.csv",
                                                       {"tracker", "detector", "stereo_matcher",
                                                        "outlier_rejector", "motion_solver"}));

@@ -7,6 +7,9 @@
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
+#include <utility>
+
+#include "vo/geometry/so3.h"
 
 namespace vo {
 namespace {
@@ -40,6 +43,52 @@ std::string FormatCovarianceLine(std::int64_t index, const Matrix6d& covariance)
   }
   line += '\n';
   return line;
+}
+
+CovarianceWriter::CovarianceWriter(std::FILE* motion, std::FILE* world, std::string motion_path,
+                                   std::string world_path)
+    : motion_(motion), world_(world), motion_path_(std::move(motion_path)),
+      world_path_(std::move(world_path)) {}
+
+CovarianceWriter::~CovarianceWriter() { (void)Close(); }
+
+StatusOr<std::unique_ptr<CovarianceWriter>> CovarianceWriter::Open(const std::string& motion_path,
+                                                                   const std::string& world_path) {
+  std::FILE* m = std::fopen(motion_path.c_str(), "w");
+  if (!m) return NotFoundError(motion_path + ": cannot open for writing");
+  std::FILE* w = std::fopen(world_path.c_str(), "w");
+  if (!w) {
+    std::fclose(m);
+    return NotFoundError(world_path + ": cannot open for writing");
+  }
+  return std::unique_ptr<CovarianceWriter>(new CovarianceWriter(m, w, motion_path, world_path));
+}
+
+Status CovarianceWriter::Append(const Eigen::Isometry3d& T_prev_curr, const Matrix6d& covariance) {
+  if (!motion_ || !world_) return FailedPreconditionError(motion_path_ + ": writer is closed");
+  Matrix6d motion = Matrix6d::Zero();
+  if (count_ > 0) {
+    motion = covariance.allFinite() ? covariance : Matrix6d::Constant(std::nan(""));
+    world_cov_ = ComposeCovariance(world_cov_, T_prev_curr, motion);
+  }
+  const std::string m = FormatCovarianceLine(count_, motion);
+  const std::string w = FormatCovarianceLine(count_, world_cov_);
+  ++count_;
+  if (std::fputs(m.c_str(), motion_) < 0 || std::fflush(motion_) != 0) {
+    return DataLossError(motion_path_ + ": write failed");
+  }
+  if (std::fputs(w.c_str(), world_) < 0 || std::fflush(world_) != 0) {
+    return DataLossError(world_path_ + ": write failed");
+  }
+  return OkStatus();
+}
+
+Status CovarianceWriter::Close() {
+  Status st = OkStatus();
+  if (motion_ && std::fclose(motion_) != 0) st = DataLossError(motion_path_ + ": close failed");
+  if (world_ && std::fclose(world_) != 0) st = DataLossError(world_path_ + ": close failed");
+  motion_ = world_ = nullptr;
+  return st;
 }
 
 StatusOr<CovarianceFile> ReadCovarianceFile(const std::string& path) {

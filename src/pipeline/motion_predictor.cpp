@@ -159,6 +159,20 @@ Eigen::Isometry3d MotionPredictor::Fallback(const MotionPrior& prior, std::strin
   return Eigen::Isometry3d::Identity();
 }
 
+Matrix6d MotionPredictor::FallbackCovariance(const MotionPrior& prior,
+                                             const std::string& name) const {
+  // How wrong a fallback motion may be (issue 16: a failed frame's motion is
+  // part of the trajectory, its covariance must cover it). The prior brings
+  // its own. Constant velocity: a corner onset changes the rotation by up to
+  // ~0.08 rad per frame (town) and braking the step by half; 0.1 rad and
+  // half the step plus 0.1 m. Identity (nothing known): the zero-motion spread.
+  if (name == "prior" && prior.covariance.allFinite()) return prior.covariance;
+  if (name == "constant_velocity") {
+    return Spread(0.1, 0.1, 0.1, 0.1 + 0.5 * LastMotionScaled().translation().norm());
+  }
+  return ZeroMotion().covariance;
+}
+
 void MotionPredictor::Reset() {
   has_last_ = false;
   lost_ = false;

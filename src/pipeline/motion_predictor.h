@@ -58,6 +58,8 @@ class MotionPredictor {
   /// The motion reported and integrated for a failed frame, and its name
   /// ("prior", "constant_velocity", "identity").
   Eigen::Isometry3d Fallback(const MotionPrior& prior, std::string* name) const;
+  /// The 1-sigma spread of the fallback `name` returned by Fallback().
+  Matrix6d FallbackCovariance(const MotionPrior& prior, const std::string& name) const;
   void Reset();
 
  private:

@@ -552,6 +552,7 @@ void Pipeline::Impl::Fail(const Status& failure, const MotionPrior& prior, bool 
   result->covariance_valid = false;
   result->num_inliers = 0;
   result->T_prev_curr = predictor.Fallback(prior, &result->fallback);
+  result->covariance = predictor.FallbackCovariance(prior, result->fallback);
   predictor.OnFailure();
   if (frozen) {
     // No features on a frozen frame: nothing is carried to the next one.

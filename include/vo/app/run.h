@@ -10,6 +10,8 @@
 //   trajectory_kitti.txt   T_world_cam per frame (KITTI, one line per frame)
 //   trajectory_tum.txt     the same with timestamps (TUM)
 //   stats.csv              one row per frame (vo::FrameStatsWriter)
+//   covariance.txt         per frame: index + the 36 values of T_prev_curr's 6x6
+//   covariance_world.txt   covariance, and of T_world_curr's (vo/io/covariance.h)
 //   with ground truth (>= 2 frames): ground_truth_kitti.txt, eval.json,
 //   trajectory.png, errors.png
 //

@@ -12,8 +12,12 @@
 #pragma once
 
 #include <cstdint>
+#include <cstdio>
+#include <memory>
 #include <string>
 #include <vector>
+
+#include <Eigen/Geometry>
 
 #include "vo/status.h"
 #include "vo/types.h"
@@ -27,6 +31,35 @@ struct CovarianceFile {
 
 /// One line (with the trailing '\n').
 std::string FormatCovarianceLine(std::int64_t index, const Matrix6d& covariance);
+
+/// Writes covariance.txt and covariance_world.txt as a run goes, one line per
+/// frame (flushed, so a crash loses nothing written). Each frame's motion
+/// covariance is its MotionResult::covariance: zeros for the first frame; when
+/// the motion was not measured (covariance_valid false: a failure's fallback
+/// spread, a duplicate or an unusable frame) that value still, so the world
+/// covariance keeps growing through the gap; a non-finite one is written as
+/// nan and makes the world covariance nan from there on (unknown, not small).
+class CovarianceWriter {
+ public:
+  static StatusOr<std::unique_ptr<CovarianceWriter>> Open(const std::string& motion_path,
+                                                          const std::string& world_path);
+  ~CovarianceWriter();
+  CovarianceWriter(const CovarianceWriter&) = delete;
+  CovarianceWriter& operator=(const CovarianceWriter&) = delete;
+
+  /// The next frame (the first call: the first frame, motion ignored).
+  Status Append(const Eigen::Isometry3d& T_prev_curr, const Matrix6d& covariance);
+  Status Close();
+
+ private:
+  CovarianceWriter(std::FILE* motion, std::FILE* world, std::string motion_path,
+                   std::string world_path);
+  std::FILE* motion_ = nullptr;
+  std::FILE* world_ = nullptr;
+  std::string motion_path_, world_path_;
+  std::int64_t count_ = 0;
+  Matrix6d world_cov_ = Matrix6d::Zero();
+};
 
 /// Reads a covariance file. Errors name "file:line": not 37 numbers, a
 /// non-integer index, a value that is not a number (nan and inf are read:
