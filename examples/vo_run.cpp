@@ -4,7 +4,7 @@
 //
 //   vo_run --config FILE (--kitti DIR | --euroc DIR | --simulate NAME) --out DIR
 //          [--first N] [--last M] [--step S] [--frames N] [--seed S] [--noise SIGMA]
-//          [--blur PX] [--gain-jitter J] [--quiet]
+//          [--blur PX] [--gain-jitter J] [--cahv LEFT RIGHT] [--quiet]
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -34,10 +34,14 @@ const char* kUsage =
     "              [--first N] [--last M] [--step S] [--frames N] [--seed S] [--noise SIGMA]\n"
     "              [--blur PX] [--gain-jitter J] [--quiet]\n"
     "              [--lengths L1,L2,...] [--imu-prior [--gyro-bias-from-first S]]\n"
+    "              [--cahv LEFT RIGHT]\n"
     "\n"
     "Runs the visual odometry pipeline described by FILE (see configs/) on a sequence.\n"
     "  --config FILE     pipeline preset (YAML), e.g. configs/best.yaml\n"
     "  --kitti DIR       KITTI odometry layout (image_0/, image_1/, calib.txt[, poses.txt])\n"
+    "  --cahv LEFT RIGHT with --kitti: the images are raw through these JPL camera models\n"
+    "                    (.cahv, .cahvor or .cahvore, the kind by contents), which replace\n"
+    "                    calib.txt; each pair is rectified before the pipeline (docs/cahv.md)\n"
     "  --euroc DIR       EuRoC/ASL layout (DIR/mav0/cam0 ...); raw images are rectified\n"
     "  --simulate NAME   synthetic world: still, rotate90, forward, sideways, free,\n"
     "                    johansson6, drive (the default when no data set is named: drive),\n"
@@ -104,6 +108,7 @@ struct Source {
 
 struct Args {
   std::string config, kitti, euroc, simulate, out;
+  std::string cahv_left, cahv_right;  ///< --cahv: raw-image camera models (KITTI layout)
   int first = 0, last = -1, step = 1, frames = -1, seed = 1;
   bool quiet = false;
   bool imu_prior = false;
@@ -121,7 +126,10 @@ vo::Status OpenSource(const Args& a, Source* src) {
     o.last = a.last;
     o.step = a.step;
     VO_RETURN_IF_ERROR(o.Validate());
-    VO_ASSIGN_OR_RETURN(vo::KittiSequence seq, vo::KittiSequence::Open(a.kitti, o));
+    VO_ASSIGN_OR_RETURN(vo::KittiSequence seq,
+                        a.cahv_left.empty() ? vo::KittiSequence::Open(a.kitti, o)
+                                            : vo::KittiSequence::OpenWithCahvModels(
+                                                  a.kitti, o, a.cahv_left, a.cahv_right));
     auto shared = std::make_shared<vo::KittiSequence>(std::move(seq));
     src->size = shared->size();
     src->camera = shared->camera();
@@ -273,6 +281,10 @@ int main(int argc, char** argv) {
       a.quiet = true;
     } else if (k == "--imu-prior") {
       a.imu_prior = true;
+    } else if (k == "--cahv") {
+      if (i + 2 >= argc) return Fail("--cahv needs two model files, LEFT RIGHT (see --help)");
+      a.cahv_left = argv[++i];
+      a.cahv_right = argv[++i];
     } else if (k == "--config" || k == "--kitti" || k == "--euroc" || k == "--simulate" ||
                k == "--out" || k == "--first" || k == "--last" || k == "--step" ||
                k == "--frames" || k == "--seed" || k == "--lengths" ||
@@ -334,6 +346,7 @@ int main(int argc, char** argv) {
   const int sources = !a.kitti.empty() + !a.euroc.empty() + !a.simulate.empty();
   if (sources > 1) return Fail("give only one of --kitti, --euroc, --simulate");
   if (sources == 0) a.simulate = "drive";
+  if (!a.cahv_left.empty() && a.kitti.empty()) return Fail("--cahv needs --kitti DIR");
   if (a.last >= 0 && a.last < a.first) return Fail("--last is before --first");
 
   auto root = vo::ConfigNode::LoadFile(a.config);

@@ -18,7 +18,7 @@ find_package(Threads REQUIRED)
 set(_san -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
 # Everything but eval/ and sim/ (the readers, the config and every built-in stage).
 set(_srcs "")
-foreach(dir core io pipeline correlation geometry detector stereo_matcher tracker
+foreach(dir core camera io pipeline correlation geometry detector stereo_matcher tracker
             outlier_rejector motion_solver)
   file(GLOB _s CONFIGURE_DEPENDS ${VO_ROOT}/src/${dir}/*.cpp)
   list(APPEND _srcs ${_s})
@@ -31,7 +31,7 @@ target_link_libraries(vo_fuzz_lib PUBLIC Eigen3::Eigen ${OpenCV_LIBS} Threads::T
 target_compile_options(vo_fuzz_lib PUBLIC ${_san} -fsanitize=fuzzer-no-link)
 target_link_options(vo_fuzz_lib PUBLIC ${_san})
 
-foreach(t fuzz_config fuzz_kitti_calib fuzz_kitti_poses fuzz_euroc)
+foreach(t fuzz_config fuzz_kitti_calib fuzz_kitti_poses fuzz_euroc fuzz_cahv_file)
   add_executable(${t} ${t}.cpp)
   target_link_libraries(${t} PRIVATE vo_fuzz_lib)
   target_link_options(${t} PRIVATE -fsanitize=fuzzer)

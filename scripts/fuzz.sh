@@ -4,7 +4,7 @@
 #
 #   scripts/fuzz.sh [seconds-per-target] [target ...]
 #
-# Default: 60 s each for fuzz_config fuzz_kitti_calib fuzz_kitti_poses
+# Default: 60 s each for fuzz_config fuzz_kitti_calib fuzz_kitti_poses fuzz_cahv_file
 # fuzz_euroc, one after another (one core). The seed corpus fuzz/corpus/<target>
 # is read-only input; new inputs go to build-fuzz/corpus/<target>; crashes to
 # build-fuzz/artifacts/<target>/ (exit status 1 on a finding). Environment:
@@ -15,7 +15,7 @@ cd "$(dirname "$0")/.."
 secs=${1:-60}
 shift || true
 targets=("$@")
-[ ${#targets[@]} -eq 0 ] && targets=(fuzz_config fuzz_kitti_calib fuzz_kitti_poses fuzz_euroc)
+[ ${#targets[@]} -eq 0 ] && targets=(fuzz_config fuzz_kitti_calib fuzz_kitti_poses fuzz_euroc fuzz_cahv_file)
 jobs=${FUZZ_JOBS:-1}
 
 if [ ! -f build-fuzz/CMakeCache.txt ]; then

@@ -1,7 +1,7 @@
 # One OBJECT component per folder; `vo` (shared) is their union.
 # Folders owned as a whole: one component each. Stage folders (one file per
 # implementation) and geometry: one component per file.
-foreach(dir core io sim eval correlation pipeline)
+foreach(dir core camera io sim eval correlation pipeline)
   vo_add_component(${dir} ${dir})
 endforeach()
 foreach(dir geometry detector stereo_matcher tracker outlier_rejector motion_solver)

@@ -8,6 +8,8 @@
 #include <regex>
 
 #include "io/io_util.h"
+#include "vo/camera/cahv_rectifier.h"
+#include "vo/io/cahv_file.h"
 #include "vo/io/trajectory.h"
 
 namespace vo {
@@ -120,6 +122,32 @@ std::string KittiSequence::RightPath(int i) const {
 }
 
 StatusOr<KittiSequence> KittiSequence::Open(const std::string& dir, const KittiOptions& options) {
+  return OpenImpl(dir, options, nullptr);
+}
+
+StatusOr<KittiSequence> KittiSequence::Open(const std::string& dir, const KittiOptions& options,
+                                            std::shared_ptr<const CahvStereoRectifier> rectifier) {
+  if (!rectifier) return InvalidArgumentError("KittiSequence::Open: null rectifier");
+  return OpenImpl(dir, options, std::move(rectifier));
+}
+
+StatusOr<KittiSequence> KittiSequence::OpenWithCahvModels(const std::string& dir,
+                                                          const KittiOptions& options,
+                                                          const std::string& left_model_path,
+                                                          const std::string& right_model_path) {
+  VO_ASSIGN_OR_RETURN(CahvFamilyModel left, ReadCahvModelFile(left_model_path));
+  VO_ASSIGN_OR_RETURN(CahvFamilyModel right, ReadCahvModelFile(right_model_path));
+  auto rectifier = CahvStereoRectifier::Create(left, right);
+  if (!rectifier.ok()) {
+    return rectifier.status().WithContext(left_model_path + " + " + right_model_path);
+  }
+  return OpenImpl(dir, options,
+                  std::make_shared<const CahvStereoRectifier>(std::move(rectifier).value()));
+}
+
+StatusOr<KittiSequence> KittiSequence::OpenImpl(
+    const std::string& dir, const KittiOptions& options,
+    std::shared_ptr<const CahvStereoRectifier> rectifier) {
   VO_RETURN_IF_ERROR(options.Validate().WithContext("KittiOptions"));
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) return NotFoundError(dir + ": sequence folder does not exist");
@@ -131,7 +159,10 @@ StatusOr<KittiSequence> KittiSequence::Open(const std::string& dir, const KittiO
   }
   KittiSequence seq;
   seq.dir_ = dir;
-  {
+  if (rectifier) {
+    seq.camera_ = rectifier->camera();
+    seq.rectifier_ = rectifier;
+  } else {
     VO_ASSIGN_OR_RETURN(StereoCamera cam, ReadKittiCalib((root / "calib.txt").string()));
     seq.camera_ = cam;
   }
@@ -175,6 +206,16 @@ StatusOr<KittiSequence> KittiSequence::Open(const std::string& dir, const KittiO
   {
     cv::Mat first;
     VO_RETURN_IF_ERROR(io_internal::LoadGray8(seq.LeftPath(0), &first));
+    if (rectifier) {
+      if (first.size() != rectifier->raw_left_size()) {
+        return InvalidArgumentError(seq.LeftPath(0) + ": size " + std::to_string(first.cols) + "x" +
+                                    std::to_string(first.rows) +
+                                    " differs from the left model's Dimensions " +
+                                    std::to_string(rectifier->raw_left_size().width) + "x" +
+                                    std::to_string(rectifier->raw_left_size().height));
+      }
+      first = cv::Mat(seq.camera_.height, seq.camera_.width, CV_8UC1);
+    }
     seq.camera_.width = first.cols;
     seq.camera_.height = first.rows;
     VO_RETURN_IF_ERROR(seq.camera_.Validate().WithContext(
@@ -219,6 +260,12 @@ StatusOr<KittiSequence> KittiSequence::Open(const std::string& dir, const KittiO
     }
     const Eigen::Isometry3d T_first_cam0 = poses[seq.frame_numbers_[0]].inverse();
     for (int n : seq.frame_numbers_) seq.ground_truth_.push_back(T_first_cam0 * poses[n]);
+    if (rectifier) {
+      // Motion of the raw left camera, seen from the rectified left camera.
+      Eigen::Isometry3d T_rect_raw = Eigen::Isometry3d::Identity();
+      T_rect_raw.linear() = rectifier->R_rectleft_rawleft();
+      for (Eigen::Isometry3d& T : seq.ground_truth_) T = T_rect_raw * T * T_rect_raw.inverse();
+    }
   }
   return seq;
 }
@@ -234,6 +281,14 @@ StatusOr<StereoFrame> KittiSequence::Read(int i) const {
   const std::string lp = LeftPath(i), rp = RightPath(i);
   VO_RETURN_IF_ERROR(io_internal::LoadGray8(lp, &frame.left));
   VO_RETURN_IF_ERROR(io_internal::LoadGray8(rp, &frame.right));
+  if (rectifier_) {
+    cv::Mat left, right;
+    VO_RETURN_IF_ERROR(rectifier_->Rectify(frame.left, frame.right, &left, &right)
+                           .WithContext(lp + " / " + rp));
+    frame.left = left;
+    frame.right = right;
+    return frame;
+  }
   auto size_str = [](const cv::Mat& m) {
     return std::to_string(m.cols) + "x" + std::to_string(m.rows);
   };

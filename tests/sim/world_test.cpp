@@ -1,4 +1,4 @@
-// vo-test-libs: vo_core vo_sim vo_io vo_geometry_so3
+// vo-test-libs: vo_core vo_sim vo_io vo_camera vo_geometry_so3
 // Copyright (c) 2026 The vo authors. BSD-3-Clause.
 #include "vo/sim/world.h"
 

@@ -6,6 +6,7 @@
 // T_cam0_cami) and optional times.txt (seconds).
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,9 @@
 #include "vo/types.h"
 
 namespace vo {
+
+class CahvStereoRectifier;
+struct CahvRectifyOptions;
 
 struct KittiOptions {
   int first = 0;  ///< first frame number to read, >= 0
@@ -56,6 +60,20 @@ class KittiSequence {
   /// camera().width/height), poses.txt and times.txt line counts.
   static StatusOr<KittiSequence> Open(const std::string& dir,
                                       const KittiOptions& options = {});
+  /// Opens a KITTI-layout folder whose images are RAW through CAHV-family
+  /// models (issue 15): calib.txt is not read; camera() is the rectifier's
+  /// rectified pinhole pair, Read() rectifies each pair (the raw images must
+  /// have the models' Dimensions), and poses.txt (T_cam0_cami in the raw left
+  /// camera frame, see CahvStereoRectifier::R_rectleft_rawleft) is rotated
+  /// into the rectified left frame.
+  static StatusOr<KittiSequence> Open(const std::string& dir, const KittiOptions& options,
+                                      std::shared_ptr<const CahvStereoRectifier> rectifier);
+  /// Reads the two .cahv/.cahvor/.cahvore files (any kind, by contents),
+  /// builds their CahvStereoRectifier and opens `dir` with it (vo_run --cahv).
+  static StatusOr<KittiSequence> OpenWithCahvModels(const std::string& dir,
+                                                    const KittiOptions& options,
+                                                    const std::string& left_model_path,
+                                                    const std::string& right_model_path);
 
   /// Number of selected frames.
   int size() const { return static_cast<int>(frame_numbers_.size()); }
@@ -81,8 +99,12 @@ class KittiSequence {
   std::string RightPath(int i) const;
 
  private:
+  static StatusOr<KittiSequence> OpenImpl(const std::string& dir, const KittiOptions& options,
+                                          std::shared_ptr<const CahvStereoRectifier> rectifier);
+
   std::string dir_;
   StereoCamera camera_;
+  std::shared_ptr<const CahvStereoRectifier> rectifier_;  // null: images already rectified
   std::vector<int> frame_numbers_;
   std::vector<double> timestamps_;
   std::vector<Eigen::Isometry3d> ground_truth_;
