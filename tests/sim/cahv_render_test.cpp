@@ -1,0 +1,133 @@
+// Copyright (c) 2026 The vo authors. BSD-3-Clause.
+//
+// The renderer's CAHVOR camera (issue 15): raw images through a distorted
+// CAHVOR pair, rectified by CahvStereoRectifier, give the pipeline a
+// trajectory whose t_err is within 10 % of (not more than 1.1 x) that of the
+// same scene rendered through the scenario's pinhole pair.
+#include "vo/sim/cahv_render.h"
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "vo/camera/cahv_rectifier.h"
+#include "vo/eval/metrics.h"
+#include "vo/pipeline.h"
+
+namespace vo {
+namespace {
+
+// The scenario's rectified camera as a CAHV(OR) pair with radial distortion R.
+CahvorModel AsCahvor(const StereoCamera& c, bool right, const Eigen::Vector3d& R) {
+  CahvorModel m;
+  m.cahv.C = Eigen::Vector3d(right ? c.baseline : 0.0, 0, 0);
+  m.cahv.A = Eigen::Vector3d::UnitZ();
+  m.cahv.H = Eigen::Vector3d(c.fx, 0, c.cx);
+  m.cahv.V = Eigen::Vector3d(0, c.fy, c.cy);
+  m.cahv.width = c.width;
+  m.cahv.height = c.height;
+  m.O = Eigen::Vector3d::UnitZ();
+  m.R = R;
+  return m;
+}
+
+TEST(RenderCahvView, UndistortedModelMatchesThePinholeRender) {
+  auto sc = sim::MakeScenario("drive", 2, 1);
+  ASSERT_TRUE(sc.ok());
+  const StereoCamera& cam = sc->camera;
+  cv::Mat direct, through;
+  ASSERT_TRUE(sim::RenderView(*sc->world, cam, sc->T_world_cam[0], {}, 7, &direct).ok());
+  ASSERT_TRUE(sim::RenderCahvView(*sc->world, CahvFamilyModel{AsCahvor(cam, false, {0, 0, 0})},
+                                  sc->T_world_cam[0], {}, 7, &through)
+                  .ok());
+  ASSERT_EQ(through.size(), direct.size());
+  cv::Mat diff;
+  cv::absdiff(direct, through, diff);
+  const double mean = cv::mean(diff)[0];
+  std::printf("CAHV render vs pinhole render: mean |difference| %.2f grey levels\n", mean);
+  EXPECT_LT(mean, 4.0);
+}
+
+struct DriveRun {
+  double t_err_pct = 0.0;
+  int failed = 0;
+};
+
+template <class Render>
+DriveRun RunDrive(const sim::Scenario& sc, const StereoCamera& camera, Render render) {
+  auto root = ConfigNode::LoadFile(std::string(VO_SOURCE_DIR) + "/configs/best.yaml");
+  EXPECT_TRUE(root.ok());
+  PipelineBuilder b;
+  EXPECT_TRUE(b.FromConfig(*root).ok());
+  b.SetCamera(camera);
+  auto p = b.Build();
+  EXPECT_TRUE(p.ok()) << p.status().ToString();
+  DriveRun out;
+  std::vector<Eigen::Isometry3d> est, gt;
+  for (std::size_t i = 0; i < sc.T_world_cam.size(); ++i) {
+    StereoFrame f;
+    EXPECT_TRUE(render(i, &f).ok());
+    f.index = static_cast<int>(i);
+    f.timestamp = sc.frame_interval_s * i;
+    auto r = p->Process(f);
+    EXPECT_TRUE(r.ok());
+    if (!r.ok()) return out;
+    out.failed += !r->success;
+    est.push_back(r->T_world_curr);
+    gt.push_back(sc.T_world_cam.front().inverse() * sc.T_world_cam[i]);
+  }
+  eval::EvalOptions eo;
+  eo.segment_lengths_m = {5, 10, 20};
+  auto e = eval::Evaluate(gt, est, eo);
+  EXPECT_TRUE(e.ok()) << e.status().ToString();
+  if (e.ok()) out.t_err_pct = e->t_err_pct;
+  return out;
+}
+
+// t_err of one 40-frame run moves by +-30 % with the pixel noise draw alone
+// (measured), so both cameras are compared on the mean over three noise
+// seeds of the same scene.
+TEST(RenderCahvStereo, RectifiedCahvorRunIsWithinTenPercentOfThePinholeRun) {
+  constexpr int kFrames = 40;
+  auto sc = sim::MakeScenario("drive", kFrames, 1);
+  ASSERT_TRUE(sc.ok());
+  sim::RenderOptions ro;
+  ro.noise_sigma = 1.0;
+  // Barrel distortion: ~14 px at the KITTI-like image's corners.
+  const Eigen::Vector3d R(0.0, -0.08, 0.01);
+  const CahvFamilyModel left{AsCahvor(sc->camera, false, R)};
+  const CahvFamilyModel right{AsCahvor(sc->camera, true, R)};
+  auto rect = CahvStereoRectifier::Create(left, right);
+  ASSERT_TRUE(rect.ok()) << rect.status().message();
+  double pinhole = 0.0, cahvor = 0.0;
+  for (std::uint64_t seed : {1000u, 2000u, 3000u}) {
+    const DriveRun p = RunDrive(*sc, sc->camera, [&](std::size_t i, StereoFrame* f) {
+      return sim::RenderStereo(*sc->world, sc->camera, sc->T_world_cam[i], ro, seed + i, f);
+    });
+    const DriveRun c = RunDrive(*sc, rect->camera(), [&](std::size_t i, StereoFrame* f) {
+      StereoFrame raw;
+      VO_RETURN_IF_ERROR(
+          sim::RenderCahvStereo(*sc->world, left, right, sc->T_world_cam[i], ro, seed + i, &raw));
+      return rect->Rectify(raw.left, raw.right, &f->left, &f->right);
+    });
+    std::printf("noise seed %llu: pinhole t_err %.3f %% (%d failed), CAHVOR raw rectified t_err "
+                "%.3f %% (%d failed)\n",
+                static_cast<unsigned long long>(seed), p.t_err_pct, p.failed, c.t_err_pct, c.failed);
+    EXPECT_EQ(c.failed, 0);
+    pinhole += p.t_err_pct / 3;
+    cahvor += c.t_err_pct / 3;
+  }
+  std::printf("drive %d frames, best.yaml, mean of 3 seeds: pinhole t_err %.3f %%, CAHVOR %.3f %% "
+              "(%+.1f %%); rectified fx %.2f cx %.2f cy %.2f\n",
+              kFrames, pinhole, cahvor, 100.0 * (cahvor - pinhole) / pinhole, rect->camera().fx,
+              rect->camera().cx, rect->camera().cy);
+  // Within 10 %: not worse than the pinhole by more than a tenth. (Better is
+  // allowed: the two resamplings low-pass the pixel noise.)
+  EXPECT_LE(cahvor, 1.10 * pinhole);
+}
+
+}  // namespace
+}  // namespace vo
