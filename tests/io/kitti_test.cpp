@@ -6,8 +6,12 @@
 #include <filesystem>
 #include <fstream>
 
+#include <Eigen/Geometry>
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
+
+#include "vo/camera/cahv_rectifier.h"
+#include "vo/io/cahv_file.h"
 
 namespace vo {
 namespace {
@@ -283,6 +287,66 @@ TEST(KittiCalib, WriteReadRoundTrip) {
   EXPECT_NEAR(r->cx, c.cx, 1e-9);
   EXPECT_NEAR(r->baseline, c.baseline, 1e-12);
   fs::remove(p);
+}
+
+// --- raw images through CAHV-family models (issue 15) -------------------------
+
+// A 64x48 CAHVOR yawed by 3 deg (A tilted towards +x), at x = `x`.
+CahvFamilyModel YawedCahvor(double x) {
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(3.0 * M_PI / 180, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  CahvorModel m;
+  m.cahv.C = Eigen::Vector3d(x, 0, 0);
+  m.cahv.A = R.col(2);
+  m.cahv.H = 50.0 * R.col(0) + 32.0 * R.col(2);
+  m.cahv.V = 50.0 * R.col(1) + 24.0 * R.col(2);
+  m.cahv.width = 64;
+  m.cahv.height = 48;
+  m.O = m.cahv.A;
+  m.R = Eigen::Vector3d(0, -0.05, 0);
+  return CahvFamilyModel{m};
+}
+
+TEST_F(KittiBadInput, RawImagesThroughCahvModelsNeedNoCalibAndAreRectified) {
+  fs::remove(dir_ / "calib.txt");
+  ASSERT_TRUE(WriteCahvModelFile((dir_ / "left.cahvor").string(), YawedCahvor(0)).ok());
+  ASSERT_TRUE(WriteCahvModelFile((dir_ / "right.cahvor").string(), YawedCahvor(0.12)).ok());
+  // The raw left camera moves 1 m along its own axis per frame.
+  {
+    std::ofstream poses(dir_ / "poses.txt");
+    for (int i = 0; i < 3; ++i) poses << "1 0 0 0 0 1 0 0 0 0 1 " << i << "\n";
+  }
+  auto seq = KittiSequence::OpenWithCahvModels(dir_.string(), {}, (dir_ / "left.cahvor").string(),
+                                               (dir_ / "right.cahvor").string());
+  ASSERT_TRUE(seq.ok()) << seq.status().ToString();
+  auto rect = CahvStereoRectifier::Create(YawedCahvor(0), YawedCahvor(0.12));
+  ASSERT_TRUE(rect.ok());
+  EXPECT_EQ(seq->camera().fx, rect->camera().fx);
+  EXPECT_DOUBLE_EQ(seq->camera().baseline, 0.12);
+  auto f = seq->Read(1);
+  ASSERT_TRUE(f.ok()) << f.status().ToString();
+  EXPECT_EQ(f->left.cols, seq->camera().width);
+  // Ground truth in the rectified left frame: the raw axis seen from it.
+  const Eigen::Vector3d t = seq->ground_truth()[2].translation();
+  const Eigen::Vector3d want = rect->R_rectleft_rawleft() * Eigen::Vector3d(0, 0, 2);
+  EXPECT_LT((t - want).norm(), 1e-9) << t.transpose();
+  EXPECT_GT(std::abs(want.x()), 0.05) << "the test needs a raw frame that is not the rectified one";
+}
+
+TEST_F(KittiBadInput, RawImagesOfTheWrongSizeForTheModelsAreRefused) {
+  CahvFamilyModel big = YawedCahvor(0);
+  std::get<CahvorModel>(big.model).cahv.width = 80;
+  CahvFamilyModel big_right = YawedCahvor(0.12);
+  std::get<CahvorModel>(big_right.model).cahv.width = 80;
+  ASSERT_TRUE(WriteCahvModelFile((dir_ / "left.cahvor").string(), big).ok());
+  ASSERT_TRUE(WriteCahvModelFile((dir_ / "right.cahvor").string(), big_right).ok());
+  auto seq = KittiSequence::OpenWithCahvModels(dir_.string(), {}, (dir_ / "left.cahvor").string(),
+                                               (dir_ / "right.cahvor").string());
+  ASSERT_FALSE(seq.ok());
+  EXPECT_NE(seq.status().message().find("Dimensions 80x48"), std::string::npos)
+      << seq.status().message();
+  auto bad = KittiSequence::OpenWithCahvModels(dir_.string(), {}, (dir_ / "none.cahvor").string(),
+                                               (dir_ / "right.cahvor").string());
+  EXPECT_EQ(bad.status().code(), StatusCode::kNotFound);
 }
 
 }  // namespace
