@@ -4,7 +4,7 @@
 //
 //   vo_run --config FILE (--kitti DIR | --euroc DIR | --simulate NAME) --out DIR
 //          [--first N] [--last M] [--step S] [--frames N] [--seed S] [--noise SIGMA]
-//          [--blur PX] [--gain-jitter J] [--stop-on-bad-frame] [--quiet]
+//          [--blur PX] [--gain-jitter J] [--stop-on-bad-frame] [--cahv LEFT RIGHT] [--quiet]
 //
 // The run itself is vo::RunSequence (include/vo/app/run.h); this file parses
 // the command line and prints.
@@ -25,11 +25,14 @@ const char* kUsage =
     "              [--first N] [--last M] [--step S] [--frames N] [--seed S] [--noise SIGMA]\n"
     "              [--blur PX] [--gain-jitter J] [--quiet]\n"
     "              [--lengths L1,L2,...] [--imu-prior [--gyro-bias-from-first S]]\n"
-    "              [--stop-on-bad-frame]\n"
+    "              [--stop-on-bad-frame] [--cahv LEFT RIGHT]\n"
     "\n"
     "Runs the visual odometry pipeline described by FILE (see configs/) on a sequence.\n"
     "  --config FILE     pipeline preset (YAML), e.g. configs/best.yaml\n"
     "  --kitti DIR       KITTI odometry layout (image_0/, image_1/, calib.txt[, poses.txt])\n"
+    "  --cahv LEFT RIGHT with --kitti: the images are raw through these JPL camera models\n"
+    "                    (.cahv, .cahvor or .cahvore, the kind by contents), which replace\n"
+    "                    calib.txt; each pair is rectified before the pipeline (docs/cahv.md)\n"
     "  --euroc DIR       EuRoC/ASL layout (DIR/mav0/cam0 ...); raw images are rectified\n"
     "  --simulate NAME   synthetic world: still, rotate90, forward, sideways, free,\n"
     "                    johansson6, drive (the default when no data set is named: drive),\n"
@@ -101,6 +104,10 @@ int main(int argc, char** argv) {
       a.imu_prior = true;
     } else if (k == "--stop-on-bad-frame") {
       a.stop_on_bad_frame = true;
+    } else if (k == "--cahv") {
+      if (i + 2 >= argc) return Fail("--cahv needs two model files, LEFT RIGHT (see --help)");
+      a.cahv_left = argv[++i];
+      a.cahv_right = argv[++i];
     } else if (k == "--config" || k == "--kitti" || k == "--euroc" || k == "--simulate" ||
                k == "--out" || k == "--first" || k == "--last" || k == "--step" ||
                k == "--frames" || k == "--seed" || k == "--lengths" ||
@@ -162,6 +169,7 @@ int main(int argc, char** argv) {
   const int sources = !a.kitti.empty() + !a.euroc.empty() + !a.simulate.empty();
   if (sources > 1) return Fail("give only one of --kitti, --euroc, --simulate");
   if (a.last >= 0 && a.last < a.first) return Fail("--last is before --first");
+  if (!a.cahv_left.empty() && a.kitti.empty()) return Fail("--cahv needs --kitti DIR");
 
   const bool progress = !a.quiet && isatty(fileno(stderr));
   vo::RunCallbacks callbacks;

@@ -13,6 +13,7 @@
 #include "common.h"
 #include "vo/camera.h"
 #include "vo/detector.h"
+#include "vo/eval/consistency.h"
 #include "vo/eval/metrics.h"
 #include "vo/io/kitti.h"
 #include "vo/io/trajectory.h"
@@ -103,8 +104,17 @@ py::dict Evaluate(const py::object& gt_obj, const py::object& est_obj, const std
     return eval::Evaluate(gt, est, options);
   }();
   const eval::Evaluation e = ValueOrThrow(std::move(r));
+  // As vo_eval: a KITTI estimate file with vo_run's covariance files beside it
+  // is also checked against them (motion_covariance, world_covariance).
+  std::string members;
+  if (fmt == TrajectoryFormat::kKitti &&
+      (py::isinstance<py::str>(est_obj) || py::hasattr(est_obj, "__fspath__"))) {
+    const eval::CovarianceFiles files = eval::FindCovarianceFiles(PathString(est_obj));
+    members = ValueOrThrow(eval::CheckCovarianceFiles(gt, est, files)).json_members;
+  }
   // The same keys and values as `vo_eval --json` (its JSON text, parsed).
-  return py::module_::import("json").attr("loads")(eval::EvaluationToJson(e));
+  return py::module_::import("json").attr("loads")(
+      eval::AddJsonMembers(eval::EvaluationToJson(e), members));
 }
 
 py::dict Stages() {
@@ -208,7 +218,10 @@ Loading the same path twice is a no-op. Errors name the file and the reason
 `vo_eval --json` with the same keys (frames, path_m, segment_lengths_m,
 num_segments, t_err_pct, r_err_deg_per_m, t_err_pct_by_length,
 r_err_deg_per_m_by_length, ate_rmse_m, ate_rmse_aligned_m, rpe_t_rmse_m,
-rpe_r_rmse_deg, endpoint_err_pct, endpoint_err_pct_xyz); NaN is None.
+rpe_r_rmse_deg, endpoint_err_pct, endpoint_err_pct_xyz); NaN is None. When
+est is a KITTI file with vo_run's covariance.txt / covariance_world.txt (and
+stats.csv) beside it, also motion_covariance / world_covariance: mean NEES,
+its 95 % band, shares of frames beyond 3 and 5 sigma per axis.
 
 gt, est: trajectory file paths (format "kitti" or "tum"; TUM files are
 associated by timestamp within max_dt seconds) or arrays of T_world_cam poses,

@@ -30,7 +30,11 @@ StatusOr<SequenceSource> OpenKitti(const RunOptions& o) {
   ko.last = o.last;
   ko.step = o.step;
   VO_RETURN_IF_ERROR(ko.Validate());
-  VO_ASSIGN_OR_RETURN(KittiSequence seq, KittiSequence::Open(o.kitti, ko));
+  VO_ASSIGN_OR_RETURN(KittiSequence seq,
+                      o.cahv_left.empty()
+                          ? KittiSequence::Open(o.kitti, ko)
+                          : KittiSequence::OpenWithCahvModels(o.kitti, ko, o.cahv_left,
+                                                              o.cahv_right));
   auto shared = std::make_shared<KittiSequence>(std::move(seq));
   SequenceSource src;
   src.size = shared->size();
@@ -128,6 +132,14 @@ Status RunOptions::Validate() const {
   const int sources = !kitti.empty() + !euroc.empty() + !simulate.empty();
   if (sources > 1) {
     return InvalidArgumentError("RunOptions: give only one of kitti, euroc, simulate");
+  }
+  if (cahv_left.empty() != cahv_right.empty()) {
+    return InvalidArgumentError("RunOptions: cahv_left and cahv_right go together (" +
+                                std::string(cahv_left.empty() ? "cahv_left" : "cahv_right") +
+                                " is empty)");
+  }
+  if (!cahv_left.empty() && kitti.empty()) {
+    return InvalidArgumentError("RunOptions: cahv_left/cahv_right need kitti (a KITTI-layout folder)");
   }
   VO_VALIDATE(!config.empty(), "RunOptions::config", config);
   VO_VALIDATE(first >= 0, "RunOptions::first", first);

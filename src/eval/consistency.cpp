@@ -3,12 +3,16 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <sstream>
+#include <system_error>
 
 #include <Eigen/Cholesky>
 
 #include "vo/eval/metrics.h"
 #include "vo/geometry/so3.h"
+#include "vo/io/covariance.h"
 
 namespace vo {
 namespace eval {
@@ -35,6 +39,52 @@ std::string Array6(const std::array<double, 6>& a) {
   std::string s = "[";
   for (int k = 0; k < 6; ++k) s += (k ? ", " : "") + Num(a[static_cast<std::size_t>(k)]);
   return s + "]";
+}
+
+// stats.csv's success column, one entry per data row.
+StatusOr<std::vector<bool>> ReadSuccess(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return NotFoundError(path + ": cannot open");
+  std::string line;
+  if (!std::getline(in, line)) return InvalidArgumentError(path + ": empty");
+  std::stringstream header(line);
+  int column = -1;
+  std::string name;
+  for (int k = 0; std::getline(header, name, ','); ++k) {
+    if (name == "success") column = k;
+  }
+  if (column < 0) return InvalidArgumentError(path + ":1: no 'success' column");
+  std::vector<bool> ok;
+  for (int row = 2; std::getline(in, line); ++row) {
+    std::stringstream ss(line);
+    std::string cell;
+    for (int k = 0; k <= column && std::getline(ss, cell, ','); ++k) {
+    }
+    if (cell != "0" && cell != "1") {
+      return InvalidArgumentError(path + ":" + std::to_string(row) + ": success '" + cell +
+                                      "' is not 0 or 1");
+    }
+    ok.push_back(cell == "1");
+  }
+  return ok;
+}
+
+// The covariances of `path` as one matrix per frame (n frames, rows by index).
+StatusOr<std::vector<Matrix6d>> CovariancesPerFrame(const std::string& path, std::size_t n) {
+  auto file = ReadCovarianceFile(path);
+  if (!file.ok()) return file.status();
+  if (file->index.size() != n) {
+    return InvalidArgumentError(path + " has " + std::to_string(file->index.size()) +
+                                    " lines for " + std::to_string(n) + " frames");
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (file->index[i] != static_cast<std::int64_t>(i)) {
+      return InvalidArgumentError(path + ": line " + std::to_string(i + 1) + " is frame " +
+                                      std::to_string(file->index[i]) + ", expected " +
+                                      std::to_string(i));
+    }
+  }
+  return file->covariance;
 }
 
 }  // namespace
@@ -124,6 +174,72 @@ std::string ConsistencyToJson(const CovarianceConsistency& c, bool with_nees_at)
   }
   o << "}";
   return o.str();
+}
+
+CovarianceFiles FindCovarianceFiles(const std::string& est_path, const CovarianceFiles& given) {
+  auto beside = [&](const std::string& explicit_path, const char* name) {
+    if (!explicit_path.empty()) return explicit_path;
+    const std::filesystem::path p = std::filesystem::path(est_path).parent_path() / name;
+    std::error_code ec;
+    return std::filesystem::exists(p, ec) ? p.string() : std::string();
+  };
+  return {beside(given.motion, "covariance.txt"), beside(given.world, "covariance_world.txt"),
+          beside(given.stats, "stats.csv")};
+}
+
+StatusOr<CovarianceReport> CheckCovarianceFiles(const std::vector<Eigen::Isometry3d>& g,
+                                                const std::vector<Eigen::Isometry3d>& e,
+                                                const CovarianceFiles& files,
+                                                const std::string& plot_dir) {
+  const std::string& cov_path = files.motion;
+  const std::string& world_path = files.world;
+  const std::string& stats_path = files.stats;
+  CovarianceReport r;
+  std::vector<bool> use;
+  if (!stats_path.empty()) {
+    auto s = ReadSuccess(stats_path);
+    if (!s.ok()) return s.status();
+    if (s->size() != e.size()) {
+      return InvalidArgumentError(stats_path + " has " + std::to_string(s->size()) +
+                                      " rows for " + std::to_string(e.size()) + " frames");
+    }
+    use = *s;
+  }
+  const struct {
+    const std::string& path;
+    CovarianceOf of;
+    const char* key;
+  } checks[] = {{cov_path, CovarianceOf::kMotion, "motion_covariance"},
+                {world_path, CovarianceOf::kWorld, "world_covariance"}};
+  for (const auto& ck : checks) {
+    if (ck.path.empty()) continue;
+    auto cov = CovariancesPerFrame(ck.path, e.size());
+    if (!cov.ok()) return cov.status();
+    auto c = CheckCovariances(g, e, *cov, ck.of, use);
+    if (!c.ok()) return Status(c.status()).WithContext(ck.path);
+    const bool world = ck.of == CovarianceOf::kWorld;
+    r.json_members += std::string(", \"") + ck.key + "\": " + ConsistencyToJson(*c, world);
+    char buf[256];
+    std::snprintf(buf, sizeof(buf),
+                  "%s: %d frames, mean NEES %.3f (calibrated: [%.3f, %.3f]%s), beyond 3 / 5 "
+                  "sigma on some axis %.2f / %.2f %%\n",
+                  ck.key, c->frames, c->mean_nees, c->lower95, c->upper95,
+                  world ? ", not claimed: errors correlated" : "", c->any_axis_beyond3_pct,
+                  c->any_axis_beyond5_pct);
+    r.text += buf;
+    if (!world && !plot_dir.empty()) {
+      vo::Status s = PlotErrorsWithSigma(plot_dir + "/errors_sigma.png", *c);
+      if (!s.ok()) return s;
+    }
+  }
+  return r;
+}
+
+
+std::string AddJsonMembers(const std::string& object, const std::string& members) {
+  const std::size_t end = object.rfind('}');
+  if (members.empty() || end == std::string::npos) return object;
+  return object.substr(0, end) + members + object.substr(end);
 }
 
 }  // namespace eval

@@ -94,11 +94,13 @@ def test_evaluate_equals_vo_eval_json(vo_run_kitti06):
     expected = json.loads(cli.stdout)
     got = vo.evaluate(kitti / "poses.txt", out / "trajectory_kitti.txt")
     assert got == expected
+    # vo_run wrote covariance.txt and covariance_world.txt beside the estimate.
+    assert got["motion_covariance"]["frames"] > 0 and "world_covariance" in got
     # Arrays instead of files: the same metrics (the GT file is re-orthonormalised
-    # in both paths; the estimate is read back from the same file).
+    # in both paths; the estimate is read back from the same file), no covariances.
     arrays = vo.evaluate(read_kitti_trajectory(kitti / "poses.txt"),
                          read_kitti_trajectory(out / "trajectory_kitti.txt"))
-    assert arrays.keys() == expected.keys()
+    assert arrays.keys() == expected.keys() - {"motion_covariance", "world_covariance"}
     assert arrays["t_err_pct"] == pytest.approx(expected["t_err_pct"], rel=1e-6)
 
 

@@ -47,6 +47,9 @@ struct RunOptions {
   std::string kitti;     ///< KITTI odometry folder (image_0/, image_1/, calib.txt)
   std::string euroc;     ///< EuRoC/ASL folder (mav0/ or its parent)
   std::string simulate;  ///< synthetic scenario name (vo::sim::ScenarioNames())
+  /// With kitti: JPL camera models of the raw left and right images (any of
+  /// .cahv/.cahvor/.cahvore), replacing calib.txt (docs/cahv.md); both or none.
+  std::string cahv_left, cahv_right;
   std::string out;       ///< output folder; empty = write no file
   int first = 0;         ///< first frame, >= 0
   int last = -1;         ///< last frame (inclusive), -1 = the last; else >= first

@@ -58,6 +58,33 @@ StatusOr<CovarianceConsistency> CheckCovariances(const std::vector<Eigen::Isomet
 /// frame number -> NEES) when `with_nees_at` is true.
 std::string ConsistencyToJson(const CovarianceConsistency& c, bool with_nees_at = false);
 
+/// The files of a vo_run output folder the checks read.
+struct CovarianceFiles {
+  std::string motion;  ///< covariance.txt
+  std::string world;   ///< covariance_world.txt
+  std::string stats;   ///< stats.csv: only its success frames are checked
+};
+/// `given`'s non-empty paths, and for the empty ones covariance.txt,
+/// covariance_world.txt and stats.csv in est_path's folder when they exist.
+CovarianceFiles FindCovarianceFiles(const std::string& est_path, const CovarianceFiles& given = {});
+
+struct CovarianceReport {
+  /// JSON members to add to vo_eval's object: ', "motion_covariance": {...}'
+  /// and ', "world_covariance": {...}' for the files given; "" when none.
+  std::string json_members;
+  std::string text;  ///< one summary line per file
+};
+/// Checks the files given (empty paths are skipped) against gt/est (T_world_cam,
+/// one per line of the files). With plot_dir, a motion covariance is also
+/// drawn to plot_dir/errors_sigma.png. Errors name the file (and line).
+StatusOr<CovarianceReport> CheckCovarianceFiles(const std::vector<Eigen::Isometry3d>& gt,
+                                                const std::vector<Eigen::Isometry3d>& est,
+                                                const CovarianceFiles& files,
+                                                const std::string& plot_dir = "");
+
+/// A JSON object's text with `members` (", \"key\": value ...") added before its end.
+std::string AddJsonMembers(const std::string& object, const std::string& members);
+
 /// PNG: one panel per axis (rx ry rz in deg, tx ty tz in m) of the error per
 /// evaluated frame with its +-3 sigma envelope. Errors name the file.
 Status PlotErrorsWithSigma(const std::string& png_path, const CovarianceConsistency& c);
