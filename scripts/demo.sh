@@ -6,4 +6,4 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 FRAMES="${VO_DEMO_FRAMES:-300}"
 ./build/examples/vo_run --config configs/best.yaml --simulate drive --frames "$FRAMES" --out out/demo
-echo "outputs in out/demo/ (trajectory_kitti.txt, trajectory_tum.txt, stats.csv, config.yaml, eval.json, trajectory.png, errors.png)"
+echo "outputs in out/demo/ (trajectory_kitti.txt, trajectory_tum.txt, stats.csv, config.yaml, covariance.txt, covariance_world.txt, eval.json, trajectory.png, errors.png)"
