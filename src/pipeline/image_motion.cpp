@@ -11,12 +11,17 @@
 namespace vo {
 namespace internal {
 
+void FloatThumbnail(const cv::Mat& image, int width, int min_side, cv::Mat* scratch,
+                    cv::Mat* out) {
+  const double s = std::min(1.0, static_cast<double>(width) / image.cols);
+  const int w = std::max(min_side, static_cast<int>(std::lround(image.cols * s)));
+  const int h = std::max(min_side, static_cast<int>(std::lround(image.rows * s)));
+  cv::resize(image, *scratch, cv::Size(w, h), 0, 0, cv::INTER_AREA);
+  scratch->convertTo(*out, CV_32F);
+}
+
 void ImageMotionEstimator::Thumbnail(const cv::Mat& image, cv::Mat* out) {
-  const double s = std::min(1.0, static_cast<double>(width_) / image.cols);
-  const int w = std::max(8, static_cast<int>(std::lround(image.cols * s)));
-  const int h = std::max(8, static_cast<int>(std::lround(image.rows * s)));
-  cv::resize(image, small_, cv::Size(w, h), 0, 0, cv::INTER_AREA);
-  small_.convertTo(*out, CV_32F);
+  FloatThumbnail(image, width_, 8, &small_, out);
 }
 
 ImageShift ImageMotionEstimator::Estimate(const cv::Mat& prev, const cv::Mat& curr) {

@@ -36,6 +36,11 @@ class ImageMotionEstimator {
   cv::Mat small_, prev_f_, curr_f_, window_;
 };
 
+/// `image` (CV_8UC1) area-averaged to at most `width` columns (never larger,
+/// each side at least `min_side`), as CV_32F: the input of cv::phaseCorrelate.
+/// `scratch` keeps the 8-bit thumbnail's buffer between calls.
+void FloatThumbnail(const cv::Mat& image, int width, int min_side, cv::Mat* scratch, cv::Mat* out);
+
 /// The rotation T_prev_curr (no translation) that moves the principal point's
 /// ray by `shift_px` in the current image (small-angle inverse of the
 /// projection: a yaw w_y moves it by -fx tan(w_y), a pitch w_x by fy tan(w_x)).

@@ -1,6 +1,8 @@
 // Copyright (c) 2026 The vo authors. BSD-3-Clause.
 #include "pipeline/stereo_order.h"
 
+#include "pipeline/image_motion.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -23,14 +25,10 @@ StereoOrderVerdict CheckStereoOrder(const cv::Mat& left, const cv::Mat& right) {
       right.type() != CV_8UC1 || left.cols < 64 || left.rows < 64) {
     return v;
   }
-  const double s = std::min(1.0, static_cast<double>(kThumbnailWidth) / left.cols);
-  const cv::Size size(std::max(32, static_cast<int>(std::lround(left.cols * s))),
-                      std::max(32, static_cast<int>(std::lround(left.rows * s))));
-  cv::Mat l8, r8, lf, rf, window;
-  cv::resize(left, l8, size, 0, 0, cv::INTER_AREA);
-  cv::resize(right, r8, size, 0, 0, cv::INTER_AREA);
-  l8.convertTo(lf, CV_32F);
-  r8.convertTo(rf, CV_32F);
+  cv::Mat scratch, lf, rf, window;
+  FloatThumbnail(left, kThumbnailWidth, 32, &scratch, &lf);
+  FloatThumbnail(right, kThumbnailWidth, 32, &scratch, &rf);
+  const cv::Size size = lf.size();
   const int top = size.height / 4;
   const int strip_h = (size.height - top) / kStrips;
   if (strip_h < 8) return v;
