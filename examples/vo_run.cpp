@@ -5,6 +5,7 @@
 //   vo_run --config FILE (--kitti DIR | --euroc DIR | --simulate NAME) --out DIR
 //          [--first N] [--last M] [--step S] [--frames N] [--seed S] [--noise SIGMA]
 //          [--blur PX] [--gain-jitter J] [--stop-on-bad-frame] [--cahv LEFT RIGHT] [--quiet]
+//          [--prior FILE|scenario [--prior-frame FILE] [--prior-sigma-t F] [--prior-sigma-r DEG]]
 //
 // The run itself is vo::RunSequence (include/vo/app/run.h); this file parses
 // the command line and prints.
@@ -26,6 +27,8 @@ const char* kUsage =
     "              [--blur PX] [--gain-jitter J] [--quiet]\n"
     "              [--lengths L1,L2,...] [--imu-prior [--gyro-bias-from-first S]]\n"
     "              [--stop-on-bad-frame] [--cahv LEFT RIGHT]\n"
+    "              [--prior FILE|scenario [--prior-frame FILE] [--prior-sigma-t F]\n"
+    "               [--prior-sigma-floor M] [--prior-sigma-r DEG]]\n"
     "\n"
     "Runs the visual odometry pipeline described by FILE (see configs/) on a sequence.\n"
     "  --config FILE     pipeline preset (YAML), e.g. configs/best.yaml\n"
@@ -36,7 +39,7 @@ const char* kUsage =
     "  --euroc DIR       EuRoC/ASL layout (DIR/mav0/cam0 ...); raw images are rectified\n"
     "  --simulate NAME   synthetic world: still, rotate90, forward, sideways, free,\n"
     "                    johansson6, drive (the default when no data set is named: drive),\n"
-    "                    town, highway, rover, handheld (issue 12)\n"
+    "                    town, highway, rover, rover_slip, handheld (issue 12)\n"
     "  --out DIR         output folder (created): trajectory_kitti.txt, trajectory_tum.txt,\n"
     "                    stats.csv, config.yaml, covariance.txt, covariance_world.txt;\n"
     "                    with ground truth also eval.json,\n"
@@ -56,6 +59,18 @@ const char* kUsage =
     "                    (off by default: the raw gyro is biased)\n"
     "  --gyro-bias-from-first S  with --imu-prior: remove the mean gyro rate of the\n"
     "                    first S seconds (the platform must be still then)\n"
+    "  --prior FILE      the platform's dead-reckoned pose (wheel odometry + IMU) for every\n"
+    "                    frame of the data set (KITTI pose format, frame 0 first, in the\n"
+    "                    platform's start frame); its change between frames is each\n"
+    "                    frame's motion prior: it places the search windows and boxes and\n"
+    "                    is the fallback of a failed frame, never a measurement in the fit.\n"
+    "                    With --simulate rover_slip, 'scenario' takes the scenario's own.\n"
+    "                    Writes prior_kitti.txt; stats.csv's prior_m and slip columns\n"
+    "  --prior-frame FILE  T_platform_camera, one KITTI pose line (default identity)\n"
+    "  --prior-sigma-t F   the prior's translation 1-sigma as a fraction of its distance\n"
+    "                    per frame (default 0.3)\n"
+    "  --prior-sigma-floor M  ... plus this many metres (default 0.01)\n"
+    "  --prior-sigma-r DEG    the prior's rotation 1-sigma per frame (default 0.2)\n"
     "  --stop-on-bad-frame  end the run at the first unusable frame (unreadable,\n"
     "                    empty, truncated or 16-bit image); by default such a frame\n"
     "                    is reported failed in stats.csv, its pose repeats the last\n"
@@ -68,6 +83,18 @@ const char* kUsage =
 int Fail(const std::string& reason, int code = 2) {
   std::fprintf(stderr, "vo_run: %s\n", reason.c_str());
   return code;
+}
+
+// A number in [lo, hi] (lo_open: (lo, hi]; hi_open: [lo, hi)).
+bool ParseDouble(const std::string& s, double lo, double hi, double* v, bool lo_open = false,
+                 bool hi_open = false) {
+  char* end = nullptr;
+  const double x = std::strtod(s.c_str(), &end);
+  if (s.empty() || *end != '\0' || !(lo_open ? x > lo : x >= lo) || !(hi_open ? x < hi : x <= hi)) {
+    return false;
+  }
+  *v = x;
+  return true;
 }
 
 bool ParseInt(const std::string& s, long lo, long hi, int* v) {
@@ -112,7 +139,8 @@ int main(int argc, char** argv) {
                k == "--out" || k == "--first" || k == "--last" || k == "--step" ||
                k == "--frames" || k == "--seed" || k == "--lengths" ||
                k == "--gyro-bias-from-first" || k == "--noise" || k == "--blur" ||
-               k == "--gain-jitter") {
+               k == "--gain-jitter" || k == "--prior" || k == "--prior-frame" ||
+               k == "--prior-sigma-t" || k == "--prior-sigma-floor" || k == "--prior-sigma-r") {
       if (!value(&v)) return Fail(k + " needs a value (see --help)");
       bool ok = true;
       if (k == "--config") a.config = v;
@@ -125,26 +153,17 @@ int main(int argc, char** argv) {
       if (k == "--step") ok = ParseInt(v, 1, 100000, &a.step);
       if (k == "--frames") ok = ParseInt(v, 2, 1000000, &a.frames);
       if (k == "--seed") ok = ParseInt(v, 0, 2000000000, &a.seed);
-      if (k == "--gyro-bias-from-first") {
-        char* end = nullptr;
-        a.gyro_bias_seconds = std::strtod(v.c_str(), &end);
-        ok = !v.empty() && *end == '\0' && a.gyro_bias_seconds > 0 && a.gyro_bias_seconds < 3600;
+      if (k == "--gyro-bias-from-first") ok = ParseDouble(v, 0, 3600, &a.gyro_bias_seconds, true, true);
+      if (k == "--noise") ok = ParseDouble(v, 0, 100, &a.noise);
+      if (k == "--blur") ok = ParseDouble(v, 0, 50, &a.blur);
+      if (k == "--gain-jitter") ok = ParseDouble(v, 0, 1, &a.gain_jitter, false, true);
+      if (k == "--prior") a.prior = v;
+      if (k == "--prior-frame") a.prior_frame = v;
+      if (k == "--prior-sigma-t") ok = ParseDouble(v, 0, 10, &a.prior_sigma.translation_sigma_fraction);
+      if (k == "--prior-sigma-floor") {
+        ok = ParseDouble(v, 0, 100, &a.prior_sigma.translation_sigma_floor_m, true);
       }
-      if (k == "--noise") {
-        char* end = nullptr;
-        a.noise = std::strtod(v.c_str(), &end);
-        ok = !v.empty() && *end == '\0' && a.noise >= 0 && a.noise <= 100;
-      }
-      if (k == "--blur") {
-        char* end = nullptr;
-        a.blur = std::strtod(v.c_str(), &end);
-        ok = !v.empty() && *end == '\0' && a.blur >= 0 && a.blur <= 50;
-      }
-      if (k == "--gain-jitter") {
-        char* end = nullptr;
-        a.gain_jitter = std::strtod(v.c_str(), &end);
-        ok = !v.empty() && *end == '\0' && a.gain_jitter >= 0 && a.gain_jitter < 1;
-      }
+      if (k == "--prior-sigma-r") ok = ParseDouble(v, 0, 180, &a.prior_sigma.rotation_sigma_deg, true);
       if (k == "--lengths") {
         a.lengths.clear();
         std::size_t pos = 0;

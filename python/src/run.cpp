@@ -34,7 +34,9 @@ py::dict Run(const py::object& config, const py::object& kitti, const py::object
              const py::object& simulate, const py::object& out, const py::object& first,
              const py::object& last, int step, const py::object& frames, int seed, double noise,
              double blur, double gain_jitter, bool imu_prior, double gyro_bias_from_first,
-             const py::object& lengths, bool stop_on_bad_frame) {
+             const py::object& lengths, bool stop_on_bad_frame, const py::object& prior,
+             const py::object& prior_frame, double prior_sigma_t, double prior_sigma_floor,
+             double prior_sigma_r) {
   RunOptions o;
   o.config = PathString(config);
   o.kitti = OptionalPath(kitti);
@@ -52,6 +54,12 @@ py::dict Run(const py::object& config, const py::object& kitti, const py::object
   o.imu_prior = imu_prior;
   o.gyro_bias_seconds = gyro_bias_from_first;
   if (!lengths.is_none()) o.lengths = lengths.cast<std::vector<double>>();
+  o.stop_on_bad_frame = stop_on_bad_frame;
+  o.prior = OptionalPath(prior);
+  o.prior_frame = OptionalPath(prior_frame);
+  o.prior_sigma.translation_sigma_fraction = prior_sigma_t;
+  o.prior_sigma.translation_sigma_floor_m = prior_sigma_floor;
+  o.prior_sigma.rotation_sigma_deg = prior_sigma_r;
   auto r = [&] {
     py::gil_scoped_release release;
     return RunSequence(o);
@@ -69,6 +77,10 @@ void BindRun(py::module_& m) {
         py::arg("noise") = 0.0, py::arg("blur") = 0.0, py::arg("gain_jitter") = 0.0,
         py::arg("imu_prior") = false, py::arg("gyro_bias_from_first") = 0.0,
         py::arg("lengths") = py::none(), py::arg("stop_on_bad_frame") = false,
+        py::arg("prior") = py::none(), py::arg("prior_frame") = py::none(),
+        py::arg("prior_sigma_t") = PlatformPriorOptions().translation_sigma_fraction,
+        py::arg("prior_sigma_floor") = PlatformPriorOptions().translation_sigma_floor_m,
+        py::arg("prior_sigma_r") = PlatformPriorOptions().rotation_sigma_deg,
         R"doc(Runs a preset on a sequence: what the vo_run program does, with the same files.
 
 config: preset YAML path. One of kitti (folder), euroc (folder) or simulate
@@ -78,7 +90,12 @@ ground truth, ground_truth_kitti.txt, eval.json, trajectory.png, errors.png;
 None writes nothing. first/last/step: frame range (last inclusive).
 Keyword-only: frames, seed, noise, blur, gain_jitter (synthetic), imu_prior,
 gyro_bias_from_first (EuRoC), lengths (evaluation segments, metres),
-stop_on_bad_frame (end at the first unusable frame instead of skipping it).
+stop_on_bad_frame (end at the first unusable frame instead of skipping it),
+prior (the platform's dead-reckoned poses, KITTI format, one per frame of the
+data set; "scenario" with simulate="rover_slip"), prior_frame
+(T_platform_camera, one KITTI line), prior_sigma_t (fraction of the
+distance), prior_sigma_floor (m), prior_sigma_r (deg per frame): vo_run's
+--prior options.
 
 Returns the summary: {"frames", "failed", "unusable", "mean_ms",
 "mean_inliers", "stopped", "stop_reason", "warnings", "T_world_cam" (N, 4, 4),

@@ -29,12 +29,12 @@ struct RunWriters {
   std::unique_ptr<FrameStatsWriter> stats;
   std::unique_ptr<CovarianceWriter> covariance;
 
-  Status Append(double t, const MotionResult& r) {
+  Status Append(double t, const MotionResult& r, const MotionPrior& prior) {
     if (!kitti) return OkStatus();
     VO_RETURN_IF_ERROR(kitti->Append(t, r.T_world_curr));
     VO_RETURN_IF_ERROR(tum->Append(t, r.T_world_curr));
     VO_RETURN_IF_ERROR(covariance->Append(r.T_prev_curr, r.covariance));
-    return stats->Append(r);
+    return stats->Append(r, prior.valid && !prior.rotation_only ? &prior : nullptr);
   }
   void Close() {
     if (!kitti) return;
@@ -45,8 +45,10 @@ struct RunWriters {
   }
 };
 
-// Creates the folder and writes config.yaml; opens the per-frame writers.
-StatusOr<RunWriters> OpenWriters(const std::string& out, const Pipeline& pipeline) {
+// Creates the folder and writes config.yaml (and prior_kitti.txt with a
+// platform prior); opens the per-frame writers.
+StatusOr<RunWriters> OpenWriters(const std::string& out, const Pipeline& pipeline,
+                                 const SequenceSource& src) {
   RunWriters w;
   if (out.empty()) return w;
   std::error_code ec;
@@ -58,6 +60,9 @@ StatusOr<RunWriters> OpenWriters(const std::string& out, const Pipeline& pipelin
     std::ofstream cfg(out + "/config.yaml");
     cfg << pipeline.EffectiveConfigYaml();
     if (!cfg) return DataLossError("cannot write " + out + "/config.yaml");
+  }
+  if (!src.prior_T_world_cam.empty()) {
+    VO_RETURN_IF_ERROR(WriteKittiPoses(out + "/prior_kitti.txt", src.prior_T_world_cam));
   }
   VO_ASSIGN_OR_RETURN(w.kitti, TrajectoryWriter::Open(out + "/trajectory_kitti.txt",
                                                       TrajectoryFormat::kKitti));
@@ -147,9 +152,13 @@ MotionResult UnusableFrame(int i, const std::string& reason, const Eigen::Isomet
   return r;
 }
 
-// Reads and processes frame i; an error is an unusable frame.
-StatusOr<MotionResult> ProcessFrame(const SequenceSource& src, int i, Pipeline* pipeline) {
+// Reads and processes frame i; an error is an unusable frame. `prior`
+// receives the frame's prior (for stats.csv's slip).
+StatusOr<MotionResult> ProcessFrame(const SequenceSource& src, int i, Pipeline* pipeline,
+                                    MotionPrior* prior) {
+  *prior = MotionPrior();
   VO_ASSIGN_OR_RETURN(StereoFrame frame, src.read(i));
+  *prior = frame.prior;
   return pipeline->Process(frame);
 }
 
@@ -171,7 +180,8 @@ void RunFrames(const RunOptions& o, const SequenceSource& src, const RunCallback
     if (cb.warning) cb.warning(w);
   };
   for (int i = 0; i < src.size; ++i) {
-    auto r = ProcessFrame(src, i, pipeline);
+    MotionPrior prior;
+    auto r = ProcessFrame(src, i, pipeline, &prior);
     const std::string where = "frame " + std::to_string(i) + ": ";
     if (!r.ok()) {
       if (o.stop_on_bad_frame) {
@@ -203,7 +213,7 @@ void RunFrames(const RunOptions& o, const SequenceSource& src, const RunCallback
     const double t = i < static_cast<int>(src.timestamps.size())
                          ? src.timestamps[static_cast<std::size_t>(i)]
                          : 0.0;
-    const Status w = writers->Append(t, *r);
+    const Status w = writers->Append(t, *r, prior);
     if (!w.ok()) {
       summary->stopped = true;
       summary->stop_reason = w.message();
@@ -280,7 +290,7 @@ StatusOr<RunSummary> RunSequence(const RunOptions& options, const RunCallbacks& 
   }
   if (src.size < 1) return InvalidArgumentError("the sequence has no frames");
   VO_ASSIGN_OR_RETURN(Pipeline pipeline, BuildPipeline(options, root, src.camera));
-  VO_ASSIGN_OR_RETURN(RunWriters writers, OpenWriters(options.out, pipeline));
+  VO_ASSIGN_OR_RETURN(RunWriters writers, OpenWriters(options.out, pipeline, src));
   LoopState state;
   RunFrames(options, src, callbacks, &pipeline, &writers, &state, &summary);
   writers.Close();

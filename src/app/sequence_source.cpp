@@ -42,6 +42,7 @@ StatusOr<SequenceSource> OpenKitti(const RunOptions& o) {
   src.ground_truth = shared->ground_truth();
   src.timestamps = shared->timestamps();
   src.read = [shared](int i) { return shared->Read(i); };
+  for (int i = 0; i < src.size; ++i) src.frame_numbers.push_back(shared->frame_number(i));
   return src;
 }
 
@@ -78,6 +79,7 @@ StatusOr<SequenceSource> OpenEuroc(const RunOptions& o) {
     src.timestamps.push_back(
         1e-9 * static_cast<double>(shared->timestamp_ns(i) - shared->timestamp_ns(idx.front())));
   }
+  src.frame_numbers = idx;
   src.read = [shared, idx, use_imu](int i) -> StatusOr<StereoFrame> {
     VO_ASSIGN_OR_RETURN(StereoFrame f, shared->Read(idx[static_cast<std::size_t>(i)]));
     f.index = i;
@@ -108,6 +110,7 @@ StatusOr<SequenceSource> OpenSimulated(const RunOptions& o) {
     src.ground_truth.push_back(T0_inv * shared->T_world_cam[static_cast<std::size_t>(i)]);
     src.timestamps.push_back(shared->frame_interval_s * (i - idx.front()));
   }
+  src.frame_numbers = idx;
   const std::uint64_t seed = static_cast<std::uint64_t>(o.seed);
   sim::RenderOptions ro;
   ro.noise_sigma = o.noise;
@@ -124,6 +127,52 @@ StatusOr<SequenceSource> OpenSimulated(const RunOptions& o) {
     return f;
   };
   return src;
+}
+
+// The scenario's own platform prior (RunOptions::prior "scenario").
+StatusOr<PlatformPrior> ScenarioPrior(const RunOptions& o) {
+  VO_ASSIGN_OR_RETURN(sim::Scenario sc, sim::MakeScenario(o.simulate, o.frames,
+                                                          static_cast<std::uint64_t>(o.seed)));
+  if (sc.platform_prior.empty()) {
+    return InvalidArgumentError("--prior scenario: scenario '" + o.simulate +
+                                "' has no platform prior (rover_slip has one)");
+  }
+  Eigen::Isometry3d X = sc.T_platform_cam;
+  if (!o.prior_frame.empty()) {
+    VO_ASSIGN_OR_RETURN(X, ReadPoseLine(o.prior_frame));
+  }
+  return PlatformPrior::Create(std::move(sc.platform_prior), X, o.prior_sigma);
+}
+
+// Gives every frame after the first the prior's motion from the previous
+// frame, and fills prior_T_world_cam. The prior must cover every frame.
+Status AttachPrior(std::shared_ptr<const PlatformPrior> prior, const std::string& name,
+                   SequenceSource* src) {
+  const std::vector<int> numbers = src->frame_numbers;
+  for (int n : numbers) {
+    if (n >= prior->size()) {
+      return InvalidArgumentError(name + ": the prior has " + std::to_string(prior->size()) +
+                                  " poses, frame " + std::to_string(n) + " needs one");
+    }
+  }
+  src->prior_T_world_cam.clear();
+  for (int n : numbers) src->prior_T_world_cam.push_back(prior->CameraPose(numbers.front(), n));
+  auto read = src->read;
+  src->read = [read, prior, numbers](int i) -> StatusOr<StereoFrame> {
+    VO_ASSIGN_OR_RETURN(StereoFrame f, read(i));
+    if (i > 0 && i < static_cast<int>(numbers.size())) {
+      VO_ASSIGN_OR_RETURN(f.prior, prior->CameraMotion(numbers[static_cast<std::size_t>(i - 1)],
+                                                       numbers[static_cast<std::size_t>(i)]));
+    }
+    return f;
+  };
+  return OkStatus();
+}
+
+StatusOr<SequenceSource> OpenBase(const RunOptions& options) {
+  if (!options.kitti.empty()) return OpenKitti(options);
+  if (!options.euroc.empty()) return OpenEuroc(options);
+  return OpenSimulated(options);
 }
 
 }  // namespace
@@ -153,14 +202,29 @@ Status RunOptions::Validate() const {
   VO_VALIDATE(gyro_bias_seconds >= 0 && gyro_bias_seconds < 3600, "RunOptions::gyro_bias_seconds",
               gyro_bias_seconds);
   for (double l : lengths) VO_VALIDATE(l > 0, "RunOptions::lengths", l);
-  return OkStatus();
+  if (!prior.empty() && imu_prior) {
+    return InvalidArgumentError("RunOptions: give only one of prior and imu_prior");
+  }
+  if (prior.empty() && !prior_frame.empty()) {
+    return InvalidArgumentError("RunOptions: prior_frame needs prior");
+  }
+  if (prior == kScenarioPrior && simulate.empty()) {
+    return InvalidArgumentError("RunOptions: prior \"scenario\" needs simulate (rover_slip)");
+  }
+  return prior_sigma.Validate().WithContext("RunOptions::prior_sigma");
 }
 
 StatusOr<SequenceSource> OpenSequence(const RunOptions& options) {
   VO_RETURN_IF_ERROR(options.Validate());
-  if (!options.kitti.empty()) return OpenKitti(options);
-  if (!options.euroc.empty()) return OpenEuroc(options);
-  return OpenSimulated(options);
+  VO_ASSIGN_OR_RETURN(SequenceSource src, OpenBase(options));
+  if (options.prior.empty()) return src;
+  auto prior = options.prior == kScenarioPrior
+                   ? ScenarioPrior(options)
+                   : PlatformPrior::Open(options.prior, options.prior_frame, options.prior_sigma);
+  if (!prior.ok()) return prior.status();
+  VO_RETURN_IF_ERROR(AttachPrior(std::make_shared<const PlatformPrior>(std::move(*prior)),
+                                 "--prior " + options.prior, &src));
+  return src;
 }
 
 }  // namespace vo

@@ -179,13 +179,13 @@ Status FrameStatsWriter::WriteHeader() {
   for (const auto& s : stages_) {
     h += "," + CsvQuote(s + "_ms") + "," + CsvQuote(s + "_in") + "," + CsvQuote(s + "_out");
   }
-  h += ",other_ms,total_ms,cov_rx,cov_ry,cov_rz,cov_tx,cov_ty,cov_tz";
+  h += ",other_ms,total_ms,cov_rx,cov_ry,cov_rz,cov_tx,cov_ty,cov_tz,prior_m,slip";
   if (std::fprintf(file_, "%s\n", h.c_str()) < 0) return DataLossError(path_ + ": write failed");
   header_written_ = true;
   return OkStatus();
 }
 
-Status FrameStatsWriter::Append(const MotionResult& r) {
+Status FrameStatsWriter::Append(const MotionResult& r, const MotionPrior* prior) {
   if (!file_) return FailedPreconditionError(path_ + ": writer is closed");
   if (!header_written_) {
     if (stages_.empty()) {
@@ -226,6 +226,11 @@ Status FrameStatsWriter::Append(const MotionResult& r) {
   }
   row += "," + Num(other) + "," + Num(r.total_ms);
   for (int k = 0; k < 6; ++k) row += "," + (r.covariance_valid ? Num(r.covariance(k, k)) : "");
+  const double prior_m = prior ? prior->T_prev_curr.translation().norm() : 0.0;
+  row += "," + (prior ? Num(prior_m) : "");
+  row += "," + (prior && r.success && prior_m >= 1e-3
+                    ? Num(1.0 - r.T_prev_curr.translation().norm() / prior_m)
+                    : "");
   if (std::fprintf(file_, "%s\n", row.c_str()) < 0 || std::fflush(file_) != 0) {
     return DataLossError(path_ + ": write failed");
   }

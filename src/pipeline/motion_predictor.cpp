@@ -145,8 +145,13 @@ void MotionPredictor::OnSuccess(const Eigen::Isometry3d& motion, int prefit_inli
 }
 
 Eigen::Isometry3d MotionPredictor::Fallback(const MotionPrior& prior, std::string* name) const {
+  // A full prior (the platform's dead reckoning, issue 15) is a better guess
+  // than extrapolating the last motion: it is the fallback unless the config
+  // asks for identity. Without one, "prior" means constant velocity.
+  const bool full_prior = prior.valid && !prior.rotation_only;
   std::string fb = options_.fallback;
-  if (fb == "prior" && !(prior.valid && !prior.rotation_only)) fb = "constant_velocity";
+  if (fb == "constant_velocity" && full_prior) fb = "prior";
+  if (fb == "prior" && !full_prior) fb = "constant_velocity";
   if (fb == "prior") {
     *name = fb;
     return prior.T_prev_curr;

@@ -20,6 +20,7 @@ constexpr double kCameraTilt = 20 * kDeg;  // navcam pitched down
 constexpr double kCameraLever = 0.3;       // m, camera ahead of the turning centre
 constexpr double kGroundY = 1.4;           // m, ground below the camera (y down)
 constexpr double kTurnOdometer = 0.35;     // m of "rough ground" per radian of point turn
+constexpr double kStuckCommandedStep = 0.08;  // m per frame the wheels say while stuck
 
 
 // A sum of two sinusoids in odometer distance, amplitude a1 + a2 < 3 deg.
@@ -36,58 +37,173 @@ using internal::Rz;
 
 }  // namespace
 
-Poses RoverTrajectory(int frames, std::uint64_t seed) {
-  internal::Rng rng(seed * 15485863ULL + 3);
-  // Rough ground as seen by the body: the fastest term changes the attitude
-  // by up to a1 * 2 pi / l1 * 9 cm = 0.8 deg per frame, both terms together
-  // by up to ~1.1 deg.
-  const Bumps pitch{rng.Uniform(1.3, 1.7) * kDeg,  rng.Uniform(1.2, 1.6), rng.Uniform(0, 2 * M_PI),
-                    rng.Uniform(1.0, 1.25) * kDeg, rng.Uniform(2.2, 3.0), rng.Uniform(0, 2 * M_PI)};
-  const Bumps roll{rng.Uniform(1.3, 1.7) * kDeg,  rng.Uniform(1.3, 1.8), rng.Uniform(0, 2 * M_PI),
-                   rng.Uniform(1.0, 1.25) * kDeg, rng.Uniform(2.6, 3.4), rng.Uniform(0, 2 * M_PI)};
-  const double bounce_l = rng.Uniform(2.0, 2.6), bounce_p = rng.Uniform(0, 2 * M_PI);
+namespace {
 
-  // Plan, one entry per frame: forward distance of the turning centre and yaw
-  // change (a point turn has distance 0).
-  std::vector<std::pair<double, double>> plan;
+// One frame of the plan: forward distance of the turning centre and yaw
+// change (a point turn has distance 0); stuck: the wheels turn, the rover
+// does not move (ds = dyaw = 0).
+struct RoverStep {
+  double ds = 0, dyaw = 0;
+  bool stuck = false;
+};
+
+struct RoverTerrain {
+  Bumps pitch, roll;
+  double bounce_l, bounce_p;
+};
+
+// Rough ground as seen by the body: the fastest term changes the attitude
+// by up to a1 * 2 pi / l1 * 9 cm = 0.8 deg per frame, both terms together
+// by up to ~1.1 deg.
+RoverTerrain DrawTerrain(internal::Rng& rng) {
+  RoverTerrain t;
+  t.pitch = {rng.Uniform(1.3, 1.7) * kDeg,  rng.Uniform(1.2, 1.6), rng.Uniform(0, 2 * M_PI),
+             rng.Uniform(1.0, 1.25) * kDeg, rng.Uniform(2.2, 3.0), rng.Uniform(0, 2 * M_PI)};
+  t.roll = {rng.Uniform(1.3, 1.7) * kDeg,  rng.Uniform(1.3, 1.8), rng.Uniform(0, 2 * M_PI),
+            rng.Uniform(1.0, 1.25) * kDeg, rng.Uniform(2.6, 3.4), rng.Uniform(0, 2 * M_PI)};
+  t.bounce_l = rng.Uniform(2.0, 2.6);
+  t.bounce_p = rng.Uniform(0, 2 * M_PI);
+  return t;
+}
+
+std::vector<RoverStep> DrawPlan(int frames, internal::Rng& rng) {
+  std::vector<RoverStep> plan;
   while (static_cast<int>(plan.size()) < frames) {
     // Drive 2-5 m at 6-9 cm per frame on a gentle arc (|curvature| <= 0.04).
     const double len = rng.Uniform(2.0, 5.0), step = rng.Uniform(0.06, 0.09);
     const double kappa = rng.Uniform(-0.04, 0.04);
     const int n = std::max(1, static_cast<int>(std::lround(len / step)));
-    for (int k = 0; k < n; ++k) plan.push_back({step, step * kappa});
+    for (int k = 0; k < n; ++k) plan.push_back({step, step * kappa, false});
     // Turn in place by 30-90 deg in n frames of 5-10 deg.
     const double angle = rng.Uniform(30.0, 90.0);
     const int n_min = static_cast<int>(std::ceil(angle / 10.0));
     const int n_max = static_cast<int>(std::floor(angle / 5.0));
     const int nt = n_min + rng.UniformInt(n_max - n_min + 1);
     const double sign = rng.Uniform() < 0.5 ? -1.0 : 1.0;
-    for (int k = 0; k < nt; ++k) plan.push_back({0.0, sign * angle * kDeg / nt});
+    for (int k = 0; k < nt; ++k) plan.push_back({0.0, sign * angle * kDeg / nt, false});
   }
+  return plan;
+}
 
+Eigen::Isometry3d BodyToCamera() {
   Eigen::Isometry3d T_body_cam = Eigen::Isometry3d::Identity();
   T_body_cam.linear() = Rx(-kCameraTilt);  // optical axis below the horizon
   T_body_cam.translation() = Eigen::Vector3d(0, 0, kCameraLever);
-  Poses p;
+  return T_body_cam;
+}
+
+// The body poses along the plan (frame i before step i is applied) and the
+// odometer (distance plus turning) at each.
+void IntegratePlan(const std::vector<RoverStep>& plan, const RoverTerrain& g, int frames,
+                   Poses* T_world_body, std::vector<double>* odometer) {
   double x = 0, z = 0, heading = 0, odo = 0;
   for (int i = 0; i < frames; ++i) {
-    Eigen::Isometry3d T_world_body = Eigen::Isometry3d::Identity();
-    T_world_body.linear() = Ry(heading) * Rx(pitch(odo)) * Rz(roll(odo));
-    T_world_body.translation() =
-        Eigen::Vector3d(x, 0.02 * std::sin(2 * M_PI * odo / bounce_l + bounce_p), z);
-    p.push_back(T_world_body * T_body_cam);
-    const auto [ds, dyaw] = plan[static_cast<std::size_t>(i)];
-    const double mid = heading + 0.5 * dyaw;
-    x += ds * std::sin(mid);
-    z += ds * std::cos(mid);
-    heading += dyaw;
-    odo += ds + kTurnOdometer * std::abs(dyaw);
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = Ry(heading) * Rx(g.pitch(odo)) * Rz(g.roll(odo));
+    T.translation() = Eigen::Vector3d(x, 0.02 * std::sin(2 * M_PI * odo / g.bounce_l + g.bounce_p), z);
+    T_world_body->push_back(T);
+    odometer->push_back(odo);
+    const RoverStep& st = plan[static_cast<std::size_t>(i)];
+    const double mid = heading + 0.5 * st.dyaw;
+    x += st.ds * std::sin(mid);
+    z += st.ds * std::cos(mid);
+    heading += st.dyaw;
+    odo += st.ds + kTurnOdometer * std::abs(st.dyaw);
   }
+}
+
+// Camera poses with the world origin at the first camera (levelled:
+// gravity along +y).
+Poses CameraPoses(const Poses& T_world_body) {
+  const Eigen::Isometry3d T_body_cam = BodyToCamera();
+  Poses p;
+  for (const auto& T : T_world_body) p.push_back(T * T_body_cam);
   if (p.empty()) return p;
-  // World origin at the first camera (levelled: gravity along +y).
   const Eigen::Vector3d t0 = p.front().translation();
   for (auto& T : p) T.translation() -= t0;
   return p;
+}
+
+// Issue 15: a stuck stretch (the wheels turn, the rover does not move) of
+// frames / 15 frames (5-20), starting at the first driving frame after a
+// third of the run.
+void InsertStuckStretch(int frames, std::vector<RoverStep>* plan) {
+  const int n = std::max(5, std::min(20, frames / 15));
+  std::size_t at = static_cast<std::size_t>(frames / 3);
+  while (at < plan->size() && (*plan)[at].ds == 0.0) ++at;
+  plan->insert(plan->begin() + static_cast<std::ptrdiff_t>(std::min(at, plan->size())),
+               static_cast<std::size_t>(n), RoverStep{0.0, 0.0, true});
+}
+
+}  // namespace
+
+Poses RoverTrajectory(int frames, std::uint64_t seed) {
+  internal::Rng rng(seed * 15485863ULL + 3);
+  const RoverTerrain terrain = DrawTerrain(rng);
+  const std::vector<RoverStep> plan = DrawPlan(frames, rng);
+  Poses body;
+  std::vector<double> odo;
+  IntegratePlan(plan, terrain, frames, &body, &odo);
+  return CameraPoses(body);
+}
+
+RoverSlipDrive RoverSlipTrajectory(int frames, std::uint64_t seed) {
+  if (frames < 1) return {};
+  internal::Rng rng(seed * 15485863ULL + 3);
+  const RoverTerrain terrain = DrawTerrain(rng);
+  std::vector<RoverStep> plan = DrawPlan(frames, rng);
+  InsertStuckStretch(frames, &plan);
+  RoverSlipDrive d;
+  Poses body;
+  std::vector<double> odo;
+  IntegratePlan(plan, terrain, frames, &body, &odo);
+  d.T_world_cam = CameraPoses(body);
+  d.T_platform_cam = BodyToCamera();
+  // The dead reckoning, from its own draws (the truth above does not depend
+  // on them). Slip s = 1 - v_true / v_wheel along the odometer, 15-40 %
+  // (mean 27.5 %): wheel distance ds / (1 - s); stuck: the commanded step.
+  // Heading from a gyro with a bias of 0.01-0.02 deg per frame (sign random)
+  // and 0.005 deg of noise per frame; pitch and roll from the IMU's gravity
+  // vector (true); no vertical motion (planar dead reckoning).
+  internal::Rng prng(seed * 2654435761ULL + 17);
+  const double l1 = prng.Uniform(3.0, 5.0), p1 = prng.Uniform(0, 2 * M_PI);
+  const double l2 = prng.Uniform(1.5, 2.5), p2 = prng.Uniform(0, 2 * M_PI);
+  auto slip = [&](double s) {
+    return 0.275 + 0.125 * (0.6 * std::sin(2 * M_PI * s / l1 + p1) +
+                            0.4 * std::sin(2 * M_PI * s / l2 + p2));
+  };
+  const double bias = (prng.Uniform() < 0.5 ? -1 : 1) * prng.Uniform(0.01, 0.02) * kDeg;
+  double x = 0, z = 0, heading = 0;
+  Poses raw;
+  d.slip.assign(static_cast<std::size_t>(frames), 0.0);
+  for (int i = 0; i < frames; ++i) {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    const double o = odo[static_cast<std::size_t>(i)];
+    T.linear() = Ry(heading) * Rx(terrain.pitch(o)) * Rz(terrain.roll(o));
+    T.translation() = Eigen::Vector3d(x, 0, z);
+    raw.push_back(T);
+    const RoverStep& st = plan[static_cast<std::size_t>(i)];
+    double ds_wheel = 0;
+    if (st.stuck) {
+      ds_wheel = kStuckCommandedStep;
+      if (i + 1 < frames) d.slip[static_cast<std::size_t>(i + 1)] = 1.0;
+      if (d.stuck_first < 0) d.stuck_first = i + 1;
+      d.stuck_last = i + 1;
+    } else if (st.ds > 0) {
+      const double s = slip(o);
+      ds_wheel = st.ds / (1 - s);
+      if (i + 1 < frames) d.slip[static_cast<std::size_t>(i + 1)] = s;
+    }
+    const double dyaw = st.dyaw + bias + 0.005 * kDeg * prng.Gaussian();
+    const double mid = heading + 0.5 * dyaw;
+    x += ds_wheel * std::sin(mid);
+    z += ds_wheel * std::cos(mid);
+    heading += dyaw;
+  }
+  if (d.stuck_last >= frames) d.stuck_last = frames - 1;
+  const Eigen::Isometry3d P0_inv = raw.front().inverse();
+  for (const auto& T : raw) d.T_start_platform.push_back(P0_inv * T);
+  return d;
 }
 
 World MakeRoverWorld(const std::vector<Eigen::Isometry3d>& path, std::uint64_t seed) {

@@ -105,7 +105,7 @@ World MakeStreetWorld(const std::vector<Eigen::Isometry3d>& path, std::uint64_t 
 
 std::vector<std::string> ScenarioNames() {
   return {"still", "rotate90",   "forward", "sideways", "free",
-          "johansson6", "drive", "town",    "highway",  "rover", "handheld"};
+          "johansson6", "drive", "town",    "highway",  "rover", "rover_slip", "handheld"};
 }
 
 StatusOr<Scenario> MakeScenario(const std::string& name, int frames, std::uint64_t seed) {
@@ -130,6 +130,13 @@ StatusOr<Scenario> MakeScenario(const std::string& name, int frames, std::uint64
     sc.camera = NavcamLikeCamera();
     sc.world = std::make_shared<World>(MakeRoverWorld(sc.T_world_cam, seed));
     sc.frame_interval_s = 1.0;  // MER-like: 5-10 cm/s, 5-10 deg/s turns
+  } else if (name == "rover_slip") {
+    RoverSlipDrive d = RoverSlipTrajectory(static_cast<int>(sc.T_world_cam.size()), seed);
+    sc.camera = NavcamLikeCamera();
+    sc.world = std::make_shared<World>(MakeRoverWorld(sc.T_world_cam, seed));
+    sc.frame_interval_s = 1.0;
+    sc.platform_prior = std::move(d.T_start_platform);
+    sc.T_platform_cam = d.T_platform_cam;
   } else if (name == "handheld") {
     sc.camera = EurocLikeCamera();
     sc.world = std::make_shared<World>(MakeLabWorld(seed));

@@ -12,6 +12,27 @@
 namespace vo {
 namespace sim {
 namespace fs = std::filesystem;
+namespace {
+
+// Issue 15: prior.txt, the platform's dead-reckoned pose of each written
+// frame in the platform frame of the first one (KITTI format), and
+// prior_frame.txt, T_platform_camera on one line: what `vo_run --prior
+// prior.txt --prior-frame prior_frame.txt` reads. Nothing without a prior.
+Status WritePlatformPrior(const Scenario& sc, const std::vector<int>& kept, const fs::path& root) {
+  if (sc.platform_prior.empty()) return OkStatus();
+  if (sc.platform_prior.size() != sc.T_world_cam.size()) {
+    return InvalidArgumentError("scenario '" + sc.name + "': platform prior has " +
+                                std::to_string(sc.platform_prior.size()) + " poses for " +
+                                std::to_string(sc.T_world_cam.size()) + " frames");
+  }
+  const Eigen::Isometry3d P0_inv = sc.platform_prior[static_cast<std::size_t>(kept[0])].inverse();
+  std::vector<Eigen::Isometry3d> prior;
+  for (int i : kept) prior.push_back(P0_inv * sc.platform_prior[static_cast<std::size_t>(i)]);
+  VO_RETURN_IF_ERROR(WriteKittiPoses((root / "prior.txt").string(), prior));
+  return WriteKittiPoses((root / "prior_frame.txt").string(), {sc.T_platform_cam});
+}
+
+}  // namespace
 
 StatusOr<int> WriteKittiScenario(const Scenario& sc, const std::string& out_dir,
                                  const SimulateOptions& options,
@@ -62,6 +83,7 @@ StatusOr<int> WriteKittiScenario(const Scenario& sc, const std::string& out_dir,
   std::fclose(times);
   VO_RETURN_IF_ERROR(status);
   VO_RETURN_IF_ERROR(poses->Close());
+  VO_RETURN_IF_ERROR(WritePlatformPrior(sc, kept, root));
   return written;
 }
 

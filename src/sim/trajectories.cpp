@@ -144,10 +144,11 @@ StatusOr<Poses> MakeTrajectory(const std::string& name, int frames, std::uint64_
   if (name == "town") return TownTrajectory(n(300), seed);
   if (name == "highway") return HighwayTrajectory(n(300), seed);
   if (name == "rover") return RoverTrajectory(n(300), seed);
+  if (name == "rover_slip") return RoverSlipTrajectory(n(300), seed).T_world_cam;
   if (name == "handheld") return HandheldTrajectory(n(300), seed);
   return InvalidArgumentError(
       "unknown trajectory '" + name +
-      "' (still rotate90 forward sideways free johansson6 drive town highway rover handheld)");
+      "' (still rotate90 forward sideways free johansson6 drive town highway rover rover_slip handheld)");
 }
 
 double PathLength(const Poses& poses) {

@@ -30,6 +30,16 @@ grep -q "bad value 'abc' for --frames" "$TMP/err" || fail "bad value not named: 
 expect_rc 2 "missing config file" -- --config "$TMP/none.yaml" --simulate drive --out "$TMP/x"
 grep -q "none.yaml" "$TMP/err" || fail "missing config file not named: $(cat "$TMP/err")"
 [ "$(lines "$TMP/err")" -le 2 ] || fail "bad-input message is not one line: $(cat "$TMP/err")"
+# Issue 15: the platform prior's options.
+expect_rc 2 "missing prior file" -- --config "$SRC/configs/jpl.yaml" --simulate rover_slip --frames 4 \
+  --prior "$TMP/no_prior.txt" --out "$TMP/x"
+grep -q "no_prior.txt" "$TMP/err" || fail "missing prior file not named: $(cat "$TMP/err")"
+expect_rc 2 "bad prior sigma" -- --config "$SRC/configs/jpl.yaml" --simulate rover_slip --prior scenario \
+  --prior-sigma-r 0 --out "$TMP/x"
+grep -q "bad value '0' for --prior-sigma-r" "$TMP/err" || fail "bad prior sigma not named: $(cat "$TMP/err")"
+expect_rc 2 "scenario prior without one" -- --config "$SRC/configs/jpl.yaml" --simulate drive --frames 4 \
+  --prior scenario --out "$TMP/x"
+grep -q "has no platform prior" "$TMP/err" || fail "scenario without prior not named: $(cat "$TMP/err")"
 
 # Synthetic drive, 12 frames: every output file, in its layout.
 for run in a b; do

@@ -120,22 +120,41 @@ TEST(FrameStats, WritesHeaderAndRows) {
   r.covariance_valid = false;
   r.stages.push_back({"extra", "x", 1.5, 0, 0, ""});
   ASSERT_TRUE((*w)->Append(r).ok());
+  // Issue 15: with a platform prior of 0.1 m and VO's 0.075 m, slip 0.25; a
+  // failed frame has the prior's distance but no slip.
+  MotionPrior prior;
+  prior.valid = true;
+  prior.T_prev_curr.translation() = Eigen::Vector3d(0, 0.06, 0.08);
+  r.frame_index = 3;
+  r.success = true;
+  r.failure_reason.clear();
+  r.fallback.clear();
+  r.stages.pop_back();
+  r.T_prev_curr.translation() = Eigen::Vector3d(0, 0, 0.075);
+  ASSERT_TRUE((*w)->Append(r, &prior).ok());
+  r.success = false;
+  ASSERT_TRUE((*w)->Append(r, &prior).ok());
   ASSERT_TRUE((*w)->Close().ok());
   std::ifstream in(p);
-  std::string header, row1, row2;
+  std::string header, row1, row2, row3, row4;
   std::getline(in, header);
   std::getline(in, row1);
   std::getline(in, row2);
+  std::getline(in, row3);
+  std::getline(in, row4);
   EXPECT_EQ(header,
             "frame,success,failure_reason,fallback,features,matches,inliers,prediction,hypotheses,"
             "prediction_inliers,detector_ms,"
             "detector_in,detector_out,motion_solver_ms,motion_solver_in,motion_solver_out,"
-            "other_ms,total_ms,cov_rx,cov_ry,cov_rz,cov_tx,cov_ty,cov_tz");
+            "other_ms,total_ms,cov_rx,cov_ry,cov_rz,cov_tx,cov_ty,cov_tz,prior_m,slip");
   EXPECT_EQ(row1,
-            "1,1,,,300,200,150,,0,0,3,0,300,2,200,150,0,12.5,0.0001,0.0001,0.0001,0.0001,0.0001,0.0001");
+            "1,1,,,300,200,150,,0,0,3,0,300,2,200,150,0,12.5,0.0001,0.0001,0.0001,0.0001,0.0001,0.0001,"
+            ",");
   EXPECT_EQ(row2,
             "2,0,\"too few matches, 3 < 6\",constant_velocity,300,200,150,,0,0,3,0,300,2,200,150,1.5,12.5,"
-            ",,,,,");
+            ",,,,,,,");
+  EXPECT_EQ(row3, "3,1,,,300,200,150,,0,0,3,0,300,2,200,150,0,12.5,,,,,,,0.1,0.25");
+  EXPECT_EQ(row4, "3,0,,,300,200,150,,0,0,3,0,300,2,200,150,0,12.5,,,,,,,0.1,");
   fs::remove(p);
 }
 

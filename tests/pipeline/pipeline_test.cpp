@@ -196,15 +196,20 @@ TEST(Pipeline, BadImageIsAnErrorAndKeepsThePose) {
   EXPECT_TRUE(good->success) << good->failure_reason;
 }
 
+// Frame k of the scene with both images black.
+StereoFrame BlackFrame(const ShiftedPlane& scene, int k) {
+  StereoFrame black = scene.Frame(k);
+  black.left.setTo(0);
+  black.right.setTo(0);
+  return black;
+}
+
 TEST(Pipeline, BlackFrameIsReportedAndTheRunRecovers) {
   ShiftedPlane scene;
   auto p = BuildFromString(kConfig, scene.camera);
   ASSERT_TRUE(p.ok());
   for (int k = 0; k < 3; ++k) ASSERT_TRUE(p->Process(scene.Frame(k))->success);
-  StereoFrame black = scene.Frame(3);
-  black.left.setTo(0);
-  black.right.setTo(0);
-  auto r = p->Process(black);
+  auto r = p->Process(BlackFrame(scene, 3));
   ASSERT_TRUE(r.ok());
   EXPECT_FALSE(r->success);
   EXPECT_FALSE(r->failure_reason.empty());
@@ -217,6 +222,33 @@ TEST(Pipeline, BlackFrameIsReportedAndTheRunRecovers) {
   ASSERT_TRUE(r5.ok());
   EXPECT_TRUE(r5->success) << r5->failure_reason;
   EXPECT_NEAR(p->T_world_curr().translation().x(), 5 * scene.step_m, 0.05);
+}
+
+// Issue 15: with a full (platform) prior, a failed frame's motion is the
+// prior's, with the prior's covariance, although the config says
+// constant_velocity; a rotation-only prior (gyro) does not replace it.
+TEST(Pipeline, AFailedFrameFallsBackOnThePlatformPrior) {
+  for (bool rotation_only : {false, true}) {
+    ShiftedPlane scene;
+    auto p = BuildFromString(kConfig, scene.camera);
+    ASSERT_TRUE(p.ok());
+    for (int k = 0; k < 3; ++k) ASSERT_TRUE(p->Process(scene.Frame(k))->success);
+    StereoFrame black = BlackFrame(scene, 3);
+    black.prior.valid = true;
+    black.prior.rotation_only = rotation_only;
+    black.prior.T_prev_curr.translation() = Eigen::Vector3d(0.3, 0, 0.1);
+    black.prior.covariance = Matrix6d::Identity() * 0.01;
+    auto r = p->Process(black);
+    ASSERT_TRUE(r.ok());
+    EXPECT_FALSE(r->success);
+    if (rotation_only) {
+      EXPECT_EQ(r->fallback, "constant_velocity");
+    } else {
+      EXPECT_EQ(r->fallback, "prior");
+      EXPECT_TRUE(r->T_prev_curr.isApprox(black.prior.T_prev_curr));
+      EXPECT_TRUE(r->covariance.isApprox(black.prior.covariance));
+    }
+  }
 }
 
 TEST(Pipeline, EffectiveConfigRoundTrips) {

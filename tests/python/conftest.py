@@ -44,7 +44,8 @@ def euroc_static():
 
 def copy_kitti(src, dst, frames):
     """A KITTI folder with the given source frame numbers renumbered from 0
-    (images as symbolic links; calib, poses and times cut to match)."""
+    (images as symbolic links into the shared data: unlink one before writing
+    to it; calib, poses and times cut to match)."""
     dst = pathlib.Path(dst)
     for cam in ("image_0", "image_1"):
         (dst / cam).mkdir(parents=True)

@@ -103,6 +103,17 @@ def test_unreadable_image_raises_naming_the_file(tmp_path, kitti06):
     assert seq[2].left.shape == (370, 1226)
 
 
+def test_run_stop_on_bad_frame_is_passed_on(tmp_path, kitti06):
+    d = copy_kitti(kitti06, tmp_path / "k", range(4))
+    (d / "image_0" / "000002.png").unlink()  # a symbolic link into the shared data
+    (d / "image_0" / "000002.png").write_bytes(b"")
+    skipped = vo.run(BEST, kitti=d)
+    assert skipped["frames"] == 4 and skipped["unusable"] == 1 and not skipped["stopped"]
+    stopped = vo.run(BEST, kitti=d, stop_on_bad_frame=True)
+    assert stopped["stopped"] and stopped["frames"] == 2
+    assert "000002.png" in stopped["stop_reason"]
+
+
 def test_run_bad_options(tmp_path, kitti06):
     with pytest.raises(ValueError, match="only one of"):
         vo.run(BEST, kitti=kitti06, simulate="drive")

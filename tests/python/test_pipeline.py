@@ -163,3 +163,19 @@ def test_plugin_stage_appears(tmp_path):
     vo.load_plugin(path)
     assert path in vo.loaded_plugins()
     assert "gftt" in vo.stages()["detector"]
+
+
+def test_run_with_the_platform_prior(tmp_path):
+    # Issue 15: vo.run passes the prior options on (stats.csv gains the slip).
+    jpl = BEST.parent / "jpl.yaml"
+    summary = vo.run(jpl, simulate="rover_slip", out=tmp_path / "prior", frames=6, seed=2,
+                     noise=2.0, prior="scenario", prior_sigma_t=0.2)
+    assert summary["frames"] == 6 and summary["failed"] == 0
+    header = (tmp_path / "prior" / "stats.csv").read_text().splitlines()[0].split(",")
+    assert header[-2:] == ["prior_m", "slip"]
+    assert (tmp_path / "prior" / "prior_kitti.txt").exists()
+    assert "prior_sigma_t: 0.2" not in (tmp_path / "prior" / "config.yaml").read_text()
+    with pytest.raises(ValueError, match="prior_frame needs prior"):
+        vo.run(jpl, simulate="rover_slip", frames=6, prior_frame=tmp_path / "x.txt")
+    with pytest.raises(ValueError, match="rotation_sigma_deg"):
+        vo.run(jpl, simulate="rover_slip", frames=6, prior="scenario", prior_sigma_r=0.0)

@@ -12,6 +12,7 @@
 //   stats.csv              one row per frame (vo::FrameStatsWriter)
 //   covariance.txt         per frame: index + the 36 values of T_prev_curr's 6x6
 //   covariance_world.txt   covariance, and of T_world_curr's (vo/io/covariance.h)
+//   prior_kitti.txt        with a platform prior: its camera trajectory
 //   with ground truth (>= 2 frames): ground_truth_kitti.txt, eval.json,
 //   trajectory.png, errors.png
 //
@@ -35,6 +36,7 @@
 
 #include "vo/camera.h"
 #include "vo/eval/metrics.h"
+#include "vo/io/platform_prior.h"
 #include "vo/status.h"
 #include "vo/types.h"
 
@@ -67,6 +69,15 @@ struct RunOptions {
   std::vector<double> lengths;
   /// End the run at the first unusable frame instead of skipping it.
   bool stop_on_bad_frame = false;
+  /// Issue 15, the platform's dead-reckoned prior (vo/io/platform_prior.h):
+  /// a KITTI pose file with the platform's pose for every frame of the data
+  /// set (frame 0 first, before --first/--step select); with simulate,
+  /// "scenario" takes the scenario's own (rover_slip). Empty: no prior.
+  std::string prior;
+  /// T_platform_camera, one KITTI line; empty: identity (with "scenario":
+  /// the scenario's).
+  std::string prior_frame;
+  PlatformPriorOptions prior_sigma;  ///< the prior's stated 1-sigma
 
   /// Field-named messages ("RunOptions::step = 0. Violated constraint: …").
   Status Validate() const;
@@ -81,7 +92,15 @@ struct SequenceSource {
   std::vector<double> timestamps;               ///< seconds per frame
   std::function<StatusOr<StereoFrame>(int)> read;  ///< frame i; errors name the file
   std::vector<std::string> warnings;            ///< from opening (skipped rows, bias)
+  /// Frame i's number in the data set (before --first/--step).
+  std::vector<int> frame_numbers;
+  /// With a platform prior: its dead-reckoned camera pose per frame in the
+  /// first frame's camera frame (what VO would say if it believed the prior).
+  std::vector<Eigen::Isometry3d> prior_T_world_cam;
 };
+
+/// RunOptions::prior value naming the scenario's own prior.
+inline constexpr const char* kScenarioPrior = "scenario";
 
 /// Opens the sequence `options` names (calibration, file lists, ground
 /// truth; images are read by `read`).

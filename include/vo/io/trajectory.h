@@ -77,8 +77,10 @@ class TrajectoryWriter {
 /// <stage>_ms,<stage>_in,<stage>_out for each stage name (summed ms; input
 /// count of the first call, output count of the last call of that stage in the
 /// frame),other_ms,total_ms,cov_rx,cov_ry,cov_rz,cov_tx,cov_ty,
-/// cov_tz (the covariance diagonal: rad^2 then m^2; empty when not valid).
-/// The stage columns are `stage_names` if given, else the stages of the first
+/// cov_tz (the covariance diagonal: rad^2 then m^2; empty when not valid),
+/// prior_m,slip (issue 15, with a platform prior: the prior's camera distance
+/// for the frame, m, and 1 - VO's distance / the prior's for a successful
+/// frame whose prior moves >= 1 mm; empty otherwise). The stage columns are `stage_names` if given, else the stages of the first
 /// result; a stage that appears later and is not a column is added to
 /// `other_ms`.
 class FrameStatsWriter {
@@ -89,7 +91,8 @@ class FrameStatsWriter {
   FrameStatsWriter(const FrameStatsWriter&) = delete;
   FrameStatsWriter& operator=(const FrameStatsWriter&) = delete;
 
-  Status Append(const MotionResult& result);
+  /// `prior` (may be null): the frame's platform prior, for prior_m and slip.
+  Status Append(const MotionResult& result, const MotionPrior* prior = nullptr);
   Status Close();
 
  private:

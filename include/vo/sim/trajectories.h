@@ -76,6 +76,30 @@ Poses HighwayTrajectory(int frames = 300, std::uint64_t seed = 1, Poses* road_ce
 /// m wavelength in odometer distance, 0.35 m of which per radian of turning),
 /// +-3 cm of bounce.
 Poses RoverTrajectory(int frames = 300, std::uint64_t seed = 1);
+
+/// Issue 15: the rover drive with its platform's dead-reckoned prior.
+struct RoverSlipDrive {
+  Poses T_world_cam;  ///< ground truth, as RoverTrajectory
+  /// The platform's dead-reckoned pose per frame in its own start frame
+  /// (T_start_platform[0] = identity): wheel odometry + IMU.
+  Poses T_start_platform;
+  /// The camera in the platform (body) frame: 1.4 m up, pitched down 20 deg,
+  /// 0.3 m ahead of the turning centre.
+  Eigen::Isometry3d T_platform_cam = Eigen::Isometry3d::Identity();
+  /// Per frame i, the slip of the motion into frame i (1 - true / wheel
+  /// distance; 0 for frame 0 and point turns, 1 while stuck).
+  std::vector<double> slip;
+  /// Frames (inclusive) whose motion into them is stuck: the wheels say 8 cm,
+  /// the rover does not move; -1 when the run is too short to hold them.
+  int stuck_first = -1, stuck_last = -1;
+};
+/// RoverTrajectory(frames, seed)'s legs and turns (the same draws) with a
+/// stuck stretch of frames / 15 (5-20) frames inserted at the first driving
+/// frame after frames / 3, and the dead-reckoned prior: slip 15-40 % (mean
+/// 27.5 %) varying along the path (two sinusoids of 3-5 m and 1.5-2.5 m),
+/// heading from a gyro biased by 0.01-0.02 deg per frame with 0.005 deg of
+/// noise, pitch and roll true (gravity), no vertical motion.
+RoverSlipDrive RoverSlipTrajectory(int frames = 300, std::uint64_t seed = 1);
 /// EuRoC-like hand-held 6-DoF motion at 20 Hz (issue 12) in MakeLabWorld:
 /// a loop around an ellipse (semi-axes 1.8 x 2.4 m around (0, 2.4) m, start at
 /// the origin) at 0.5-1.5 m/s whose target speed jumps every 1-3 s (reached
@@ -88,7 +112,7 @@ Poses RoverTrajectory(int frames = 300, std::uint64_t seed = 1);
 Poses HandheldTrajectory(int frames = 300, std::uint64_t seed = 1);
 
 /// By name: still rotate90 forward sideways free johansson6 drive town highway
-/// rover handheld. frames < 0 → default length (johansson6 has 151 poses; a
+/// rover rover_slip handheld. frames < 0 → default length (johansson6 has 151 poses; a
 /// smaller frames truncates it; the issue-12 trajectories have 300).
 StatusOr<Poses> MakeTrajectory(const std::string& name, int frames = -1, std::uint64_t seed = 1);
 

@@ -211,16 +211,22 @@ struct Scenario {
   std::shared_ptr<const World> world;
   std::vector<Eigen::Isometry3d> T_world_cam;  ///< ground truth per frame
   double frame_interval_s = 0.1;
+  /// Issue 15: the platform's dead-reckoned pose per frame in its own start
+  /// frame (KITTI pose format on disk), empty when the scenario has none
+  /// (only rover_slip has one), and the camera in the platform frame.
+  std::vector<Eigen::Isometry3d> platform_prior;
+  Eigen::Isometry3d T_platform_cam = Eigen::Isometry3d::Identity();
 };
 /// Names accepted by MakeScenario: still rotate90 forward sideways free
-/// johansson6 drive town highway rover handheld.
+/// johansson6 drive town highway rover rover_slip handheld.
 std::vector<std::string> ScenarioNames();
 /// frames < 0: the scenario's default length; `seed` changes the trajectory
 /// details and the scene. drive: KittiLikeCamera, the street, 10 Hz; the
 /// Johansson scenarios: DefaultTestCamera, the room, 10 Hz. Issue 12:
 /// town: KittiLikeCamera, MakeTownWorld, 10 Hz; highway: KittiLikeCamera,
 /// MakeHighwayWorld, 10 Hz; rover: NavcamLikeCamera, MakeRoverWorld, 1 Hz
-/// (frame_interval_s = 1); handheld: EurocLikeCamera, MakeLabWorld, 20 Hz.
+/// (frame_interval_s = 1); rover_slip: the rover with a stuck stretch and a
+/// wheel-odometry prior (RoverSlipTrajectory); handheld: EurocLikeCamera, MakeLabWorld, 20 Hz.
 StatusOr<Scenario> MakeScenario(const std::string& name, int frames = -1,
                                 std::uint64_t seed = 1);
 
