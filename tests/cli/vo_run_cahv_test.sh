@@ -13,7 +13,10 @@ trap 'rm -rf "$TMP"' EXIT
 fails=0
 fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
 
-"$VO_RUN" --help | grep -q -- "--cahv LEFT RIGHT" || fail "--help does not list --cahv"
+# (Into a file first: grep -q closes the pipe at its match, and with pipefail the
+# program's SIGPIPE on the rest of a help text over 4 KiB would fail the check.)
+"$VO_RUN" --help >"$TMP/help.txt"
+grep -q -- "--cahv LEFT RIGHT" "$TMP/help.txt" || fail "--help does not list --cahv"
 "$VO_RUN" --config "$SRC/configs/best.yaml" --cahv a b --out "$TMP/x" 2>"$TMP/err"
 [ $? -eq 2 ] && grep -q -- "--cahv needs --kitti" "$TMP/err" || fail "--cahv without --kitti: $(cat "$TMP/err")"
 if [ ! -d "$SEQ" ]; then
