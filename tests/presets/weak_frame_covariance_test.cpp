@@ -1,0 +1,145 @@
+// Copyright (c) 2026 The vo authors. BSD-3-Clause.
+//
+// Issue 16: a weak frame reports a larger covariance than its neighbours.
+// One fault per kind is injected into frame kFault of a rendered drive (1 DN
+// noise); the factor is the frame's translation 1-sigma (sqrt of the trace of
+// the translation block) over the median of frames kFault-6..kFault-2 and
+// kFault+3..kFault+7 (the frames right after a fault track from it).
+// Measured (2026-12-15): blur sigma 2 px: best x7.45 translation / x8.52
+// rotation (27 inliers against 438), johansson x9.06 / x10.65 (14 vs 311);
+// only the left sixth textured: best x17.8 / x30.1, johansson x28.4 / x41.7.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include "vo/config.h"
+#include "vo/pipeline.h"
+#include "vo/sim/world.h"
+
+namespace vo {
+namespace {
+
+constexpr int kFrames = 24, kFault = 12;
+
+StatusOr<Pipeline> Build(const std::string& preset, const StereoCamera& camera) {
+  VO_ASSIGN_OR_RETURN(ConfigNode root,
+                      ConfigNode::LoadFile(std::string(VO_SOURCE_DIR) + "/configs/" + preset + ".yaml"));
+  PipelineBuilder b;
+  VO_RETURN_IF_ERROR(b.FromConfig(root));
+  b.SetCamera(camera);
+  return b.Build();
+}
+
+double TranslationSigma(const MotionResult& r) {
+  return r.covariance_valid ? std::sqrt(r.covariance.bottomRightCorner<3, 3>().trace()) : NAN;
+}
+double RotationSigma(const MotionResult& r) {
+  return r.covariance_valid ? std::sqrt(r.covariance.topLeftCorner<3, 3>().trace()) : NAN;
+}
+
+struct Factor {
+  double translation = NAN, rotation = NAN;
+  bool fault_success = false;
+  int fault_inliers = 0, median_inliers = 0;
+};
+
+double MedianOf(std::vector<double> v) {
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+// Runs `preset` over the drive with `fault` applied to frame kFault.
+Factor Measure(const std::string& preset, const std::function<void(StereoFrame*)>& fault) {
+  Factor f;
+  auto sc = sim::MakeScenario("drive", kFrames, 4);
+  if (!sc.ok()) return f;
+  auto p = Build(preset, sc->camera);
+  if (!p.ok()) return f;
+  sim::RenderOptions ro;
+  ro.noise_sigma = 1.0;
+  std::vector<MotionResult> results;
+  for (int i = 0; i < kFrames; ++i) {
+    StereoFrame frame;
+    if (!sim::RenderStereo(*sc->world, sc->camera, sc->T_world_cam[static_cast<std::size_t>(i)], ro,
+                           1000003ull * 4 + static_cast<std::uint64_t>(i), &frame)
+             .ok()) {
+      return f;
+    }
+    frame.index = i;
+    frame.timestamp = 0.1 * i;
+    if (i == kFault) fault(&frame);
+    auto r = p->Process(frame);
+    if (!r.ok()) return f;
+    results.push_back(*r);
+  }
+  std::vector<double> t, rot, inl;
+  for (int i : {kFault - 6, kFault - 5, kFault - 4, kFault - 3, kFault - 2, kFault + 3, kFault + 4,
+                kFault + 5, kFault + 6, kFault + 7}) {
+    const MotionResult& r = results[static_cast<std::size_t>(i)];
+    if (!r.success) continue;
+    t.push_back(TranslationSigma(r));
+    rot.push_back(RotationSigma(r));
+    inl.push_back(r.num_inliers);
+  }
+  if (t.size() < 6) return f;
+  const MotionResult& w = results[kFault];
+  f.fault_success = w.success;
+  f.fault_inliers = w.num_inliers;
+  f.median_inliers = static_cast<int>(MedianOf(inl));
+  f.translation = TranslationSigma(w) / MedianOf(t);
+  f.rotation = RotationSigma(w) / MedianOf(rot);
+  return f;
+}
+
+struct Fault {
+  const char* name;
+  std::function<void(StereoFrame*)> apply;
+};
+
+std::vector<Fault> Faults() {
+  return {
+      {"blur", [](StereoFrame* f) {
+         cv::GaussianBlur(f->left, f->left, cv::Size(0, 0), 2.0);
+         cv::GaussianBlur(f->right, f->right, cv::Size(0, 0), 2.0);
+       }},
+      {"few_features", [](StereoFrame* f) {
+         // Only the left sixth of both images keeps its texture.
+         const int keep = f->left.cols / 6;
+         f->left.colRange(keep, f->left.cols).setTo(128);
+         f->right.colRange(keep, f->right.cols).setTo(128);
+       }},
+  };
+}
+
+class WeakFrame : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(WeakFrame, ReportsALargerCovarianceThanItsNeighbours) {
+  const std::string preset = GetParam();
+  for (const Fault& fault : Faults()) {
+    const Factor f = Measure(preset, fault.apply);
+    std::printf("%s %s: success %d, inliers %d (neighbours %d), translation sigma x%.2f, rotation "
+                "sigma x%.2f\n",
+                preset.c_str(), fault.name, f.fault_success, f.fault_inliers, f.median_inliers,
+                f.translation, f.rotation);
+    RecordProperty(preset + "_" + fault.name + "_translation_factor", std::to_string(f.translation));
+    if (!f.fault_success) continue;  // a failed frame reports the fallback's spread instead
+    EXPECT_GT(f.translation, 1.5) << preset << " " << fault.name;
+    EXPECT_GT(f.rotation, 1.5) << preset << " " << fault.name;
+  }
+}
+
+// jpl is not here: its faithful covariance does not grow with the residuals
+// (blur: 34 inliers against 52, translation sigma x1.26, rotation x1.21; the
+// few-features frame fails), issue 16's "jpl honest option" is still open.
+// Nor is a corner onset: on the town (seed 2) best's onset frames report
+// 0.98-1.12x their neighbours' sigma while their errors are larger; open.
+INSTANTIATE_TEST_SUITE_P(Presets, WeakFrame, ::testing::Values("best", "johansson"));
+
+}  // namespace
+}  // namespace vo
