@@ -29,3 +29,5 @@ outlier_rejectors:
   - { name: ransac_f }
 motion_solvers:
   - { name: lm_cloud, options: { mode: rotation_translation, weighting: expected_error_ray, residual: "3d" } }
+# Frame-to-frame odometry as in the seeds: no back end (issue 13 refiner).
+refiner: none

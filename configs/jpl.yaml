@@ -24,3 +24,5 @@ outlier_rejectors:
 motion_solvers:
   - { name: schonemann, options: { weighting: covariance } }
   - { name: ml, options: { residual: "3d" } }
+# Frame-to-frame odometry as in the seeds: no back end (issue 13 refiner).
+refiner: none

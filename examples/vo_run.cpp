@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -37,7 +38,9 @@ const char* kUsage =
     "  --simulate NAME   synthetic world: still, rotate90, forward, sideways, free,\n"
     "                    johansson6, drive (the default when no data set is named: drive),\n"
     "                    town, highway, rover, handheld (issue 12)\n"
-    "  --out DIR         output folder (created): trajectory_kitti.txt, trajectory_tum.txt,\n"
+    "  --out DIR         output folder (created): trajectory_kitti.txt (per frame, as it\n"
+    "                    goes), trajectory_refined_kitti.txt (final poses after the\n"
+    "                    refiner, written at the end), trajectory_tum.txt,\n"
     "                    stats.csv, config.yaml, covariance.txt, covariance_world.txt;\n"
     "                    with ground truth also eval.json,\n"
     "                    ground_truth_kitti.txt, trajectory.png, errors.png\n"
@@ -63,7 +66,16 @@ const char* kUsage =
     "  --quiet           no progress line\n"
     "Exit status: 0 success (unusable frames are warnings); 2 bad arguments or input;\n"
     "3 the run stopped early: on a bad frame with --stop-on-bad-frame, a write error,\n"
-    "or no usable frame (every pose computed before it is kept in the output files).\n";
+    "no usable frame, or SIGINT/SIGTERM (every pose computed before it is kept in the\n"
+    "output files, trajectory_refined_kitti.txt included).\n";
+
+// SIGINT/SIGTERM end the run after the current frame, with every output file
+// written (trajectory_refined_kitti.txt included); a second signal kills.
+volatile std::sig_atomic_t g_stop = 0;
+extern "C" void OnStopSignal(int sig) {
+  g_stop = 1;
+  std::signal(sig, SIG_DFL);
+}
 
 int Fail(const std::string& reason, int code = 2) {
   std::fprintf(stderr, "vo_run: %s\n", reason.c_str());
@@ -182,6 +194,9 @@ int main(int argc, char** argv) {
                    p.frame / std::max(p.elapsed_s, 1e-9), p.inliers, p.failed);
     };
   }
+  callbacks.stop_requested = [] { return g_stop != 0; };
+  std::signal(SIGINT, OnStopSignal);
+  std::signal(SIGTERM, OnStopSignal);
   auto summary = vo::RunSequence(a, callbacks);
   if (progress) std::fprintf(stderr, "\n");
   if (!summary.ok()) return Fail(summary.status().message());

@@ -4,7 +4,7 @@
 foreach(dir core camera io sim eval correlation pipeline app)
   vo_add_component(${dir} ${dir})
 endforeach()
-foreach(dir geometry detector stereo_matcher tracker outlier_rejector motion_solver)
+foreach(dir geometry detector stereo_matcher tracker outlier_rejector motion_solver refiner)
   vo_add_file_components(${dir})
 endforeach()
 get_property(_components GLOBAL PROPERTY VO_COMPONENTS)

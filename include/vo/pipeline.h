@@ -14,7 +14,10 @@
 //  6. motion solvers in order, each started from the previous one's answer;
 //  7. rejectors of phase kAfterFit, each followed by a refit of the solver
 //     chain, up to max_refits times;
-//  8. accumulate T_world_curr; on failure use the fallback motion and report it.
+//  8. accumulate T_world_curr; on failure use the fallback motion and report it;
+//  9. the back end (Refiner, when its window_frames() > 0): the frame joins the
+//     track store's window and the refiner may refine the window's poses;
+//     the pipeline continues from the refined current pose.
 #pragma once
 
 #include <memory>
@@ -26,6 +29,7 @@
 #include "vo/detector.h"
 #include "vo/motion_solver.h"
 #include "vo/outlier_rejector.h"
+#include "vo/refiner.h"
 #include "vo/status.h"
 #include "vo/stereo_matcher.h"
 #include "vo/tracker.h"
@@ -117,6 +121,9 @@ class PipelineBuilder {
   PipelineBuilder& SetTracker(std::unique_ptr<Tracker> tracker);
   PipelineBuilder& AddOutlierRejector(std::unique_ptr<OutlierRejector> rejector);
   PipelineBuilder& AddMotionSolver(std::unique_ptr<MotionSolver> solver);
+  /// The back end; default "none". One stereo head only (Build() refuses a
+  /// refiner with window_frames() > 0 and extra heads).
+  PipelineBuilder& SetRefiner(std::unique_ptr<Refiner> refiner);
   /// Adds another stereo head (e.g. a rear rig) whose left camera sits at
   /// T_ref_head in the reference (first) head's left camera frame. Each extra
   /// head gets its own detector, matcher, tracker and rejectors, created from
@@ -126,7 +133,7 @@ class PipelineBuilder {
   PipelineBuilder& AddHead(const StereoCamera& camera, const Eigen::Isometry3d& T_ref_head);
 
   /// Reads `plugins`, `pipeline`, `detector`, `stereo_matcher`, `tracker`,
-  /// `outlier_rejectors`, `motion_solvers` from a config root (see
+  /// `outlier_rejectors`, `motion_solvers`, `refiner` from a config root (see
   /// configs/*.yaml); stages are created through the registries. Unknown
   /// top-level keys are errors.
   Status FromConfig(const ConfigNode& root);

@@ -42,11 +42,13 @@ class StereoMatcher;
 class Tracker;
 class OutlierRejector;
 class MotionSolver;
+class Refiner;
 extern template class Registry<Detector>;
 extern template class Registry<StereoMatcher>;
 extern template class Registry<Tracker>;
 extern template class Registry<OutlierRejector>;
 extern template class Registry<MotionSolver>;
+extern template class Registry<Refiner>;
 
 /// Helper for factories: reads Options from the node and calls `make`.
 template <typename StageT, typename Options, typename MakeFn>

@@ -111,6 +111,13 @@ struct StageSummary {
   std::string message; ///< why it produced nothing, when it did
 };
 
+/// A pose the back end (Refiner) refined: frame `frame_index`
+/// (StereoFrame::index) now has T_world_cam.
+struct RefinedPose {
+  std::int64_t frame_index = 0;
+  Eigen::Isometry3d T_world_cam = Eigen::Isometry3d::Identity();
+};
+
 /// The result of one Pipeline::Process() call.
 struct MotionResult {
   std::int64_t frame_index = 0;
@@ -136,6 +143,16 @@ struct MotionResult {
   int prediction_inliers = 0;
   double total_ms = 0.0;
   std::vector<StageSummary> stages;
+  /// Back end (refiner.h): the window poses it refined on this frame, oldest
+  /// first, the current frame last (then T_world_curr equals the last one).
+  /// Earlier frames' poses were already reported; their final values are
+  /// the last refinement seen for each (trajectory_refined_kitti.txt). Empty
+  /// without a refiner or when it refined nothing.
+  std::vector<RefinedPose> refined;
+  /// Marginal covariance of the refined current pose relative to the oldest
+  /// window pose (RefinerOutput::covariance); valid only when refined.
+  Matrix6d refined_covariance = Matrix6d::Zero();
+  bool refined_covariance_valid = false;
 };
 
 }  // namespace vo

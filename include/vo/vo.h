@@ -11,6 +11,7 @@
 #include "vo/outlier_rejector.h"
 #include "vo/pipeline.h"
 #include "vo/plugin.h"
+#include "vo/refiner.h"
 #include "vo/registry.h"
 #include "vo/status.h"
 #include "vo/stereo_matcher.h"

@@ -10,6 +10,7 @@
 #include <memory>
 #include <string>
 #include <system_error>
+#include <unordered_map>
 #include <vector>
 
 #include <Eigen/Cholesky>
@@ -159,7 +160,19 @@ struct LoopState {
   double total_ms = 0.0;
   long inliers = 0;
   CovarianceLog covariances;
+  std::unordered_map<std::int64_t, std::size_t> row_of_index;  // StereoFrame::index -> row
 };
+
+// The frame's own pose and the back end's refinements of earlier frames.
+void RecordPoses(const MotionResult& r, bool usable, LoopState* st, RunSummary* summary) {
+  if (usable) st->row_of_index[r.frame_index] = summary->T_world_cam.size();
+  summary->T_world_cam.push_back(r.T_world_curr);
+  summary->T_world_cam_refined.push_back(r.T_world_curr);
+  for (const RefinedPose& p : r.refined) {
+    const auto it = st->row_of_index.find(p.frame_index);
+    if (it != st->row_of_index.end()) summary->T_world_cam_refined[it->second] = p.T_world_cam;
+  }
+}
 
 // The frame loop. Fills summary->frames/failed/unusable/T_world_cam and
 // stopped/stop_reason; the writers get one row per frame.
@@ -171,8 +184,14 @@ void RunFrames(const RunOptions& o, const SequenceSource& src, const RunCallback
     if (cb.warning) cb.warning(w);
   };
   for (int i = 0; i < src.size; ++i) {
+    if (cb.stop_requested && cb.stop_requested()) {
+      summary->stopped = true;
+      summary->stop_reason = "interrupted before frame " + std::to_string(i);
+      break;
+    }
     auto r = ProcessFrame(src, i, pipeline);
     const std::string where = "frame " + std::to_string(i) + ": ";
+    const bool usable = r.ok();
     if (!r.ok()) {
       if (o.stop_on_bad_frame) {
         summary->stopped = true;
@@ -198,7 +217,7 @@ void RunFrames(const RunOptions& o, const SequenceSource& src, const RunCallback
       ++st->processed;
       st->last_used = i;
     }
-    summary->T_world_cam.push_back(r->T_world_curr);
+    RecordPoses(*r, usable, st, summary);
     if (!r->success) ++summary->failed;
     const double t = i < static_cast<int>(src.timestamps.size())
                          ? src.timestamps[static_cast<std::size_t>(i)]
@@ -246,7 +265,7 @@ void Evaluate(const RunOptions& o, const SequenceSource& src, const LoopState& s
   }
   eval::EvalOptions eo;
   eo.segment_lengths_m = o.lengths;
-  auto e = eval::Evaluate(gt, summary->T_world_cam, eo);
+  auto e = eval::Evaluate(gt, summary->T_world_cam_refined, eo);
   if (!e.ok()) {
     warn("evaluation skipped: " + e.status().message());
     return;
@@ -260,7 +279,7 @@ void Evaluate(const RunOptions& o, const SequenceSource& src, const LoopState& s
   std::ofstream json(o.out + "/eval.json");
   json << summary->eval_json << "\n";
   if (!json) warn("cannot write " + o.out + "/eval.json");
-  const Status p1 = eval::PlotTopView(o.out + "/trajectory.png", gt, summary->T_world_cam);
+  const Status p1 = eval::PlotTopView(o.out + "/trajectory.png", gt, summary->T_world_cam_refined);
   const Status p2 = eval::PlotErrorOverDistance(o.out + "/errors.png", *e, gt);
   if (!p1.ok()) warn(p1.message());
   if (!p2.ok()) warn(p2.message());
@@ -284,6 +303,14 @@ StatusOr<RunSummary> RunSequence(const RunOptions& options, const RunCallbacks& 
   LoopState state;
   RunFrames(options, src, callbacks, &pipeline, &writers, &state, &summary);
   writers.Close();
+  if (!options.out.empty()) {
+    const Status wr =
+        WriteKittiPoses(options.out + "/trajectory_refined_kitti.txt", summary.T_world_cam_refined);
+    if (!wr.ok()) {
+      summary.warnings.push_back(wr.message());
+      if (callbacks.warning) callbacks.warning(wr.message());
+    }
+  }
   Evaluate(options, src, state, callbacks, &summary);
   return summary;
 }

@@ -2,11 +2,13 @@
 //
 // The public, non-virtual entry points of the stage interfaces: they check
 // preconditions and then call the implementation.
+#include <algorithm>
 #include <string>
 
 #include "vo/detector.h"
 #include "vo/motion_solver.h"
 #include "vo/outlier_rejector.h"
+#include "vo/refiner.h"
 #include "vo/stereo_matcher.h"
 #include "vo/tracker.h"
 
@@ -110,6 +112,38 @@ Status MotionSolver::Solve(const MotionProblem& problem, MotionEstimate* out) {
   }
   *out = MotionEstimate();
   return DoSolve(problem, out);
+}
+
+Status Refiner::Refine(const RefinerInput& input, RefinerOutput* out) {
+  if (out == nullptr || input.frames == nullptr || input.camera == nullptr) {
+    return InvalidArgumentError("Refiner::Refine: null input");
+  }
+  *out = RefinerOutput();
+  VO_RETURN_IF_ERROR(input.camera->Validate());
+  if (input.frames->empty()) return InvalidArgumentError("Refiner::Refine: no frames in the window");
+  std::vector<std::int64_t> ids;
+  for (std::size_t k = 0; k < input.frames->size(); ++k) {
+    const WindowFrame& f = (*input.frames)[k];
+    const std::string where = "Refiner::Refine: window frame " + std::to_string(k);
+    if (!f.T_world_cam.matrix().allFinite()) return InvalidArgumentError(where + ": pose not finite");
+    ids.clear();
+    for (const LandmarkObservation& o : f.observations) {
+      if (o.landmark_id < 0) return InvalidArgumentError(where + ": observation without a landmark id");
+      ids.push_back(o.landmark_id);
+    }
+    std::sort(ids.begin(), ids.end());
+    if (std::adjacent_find(ids.begin(), ids.end()) != ids.end()) {
+      return InvalidArgumentError(where + ": two observations of one landmark");
+    }
+  }
+  // The output starts as "nothing refined": the input poses.
+  for (const WindowFrame& f : *input.frames) out->T_world_cam.push_back(f.T_world_cam);
+  VO_RETURN_IF_ERROR(DoRefine(input, out));
+  if (out->T_world_cam.size() != input.frames->size()) {
+    return InternalError("Refiner '" + name() + "': " + std::to_string(out->T_world_cam.size()) +
+                         " poses for a window of " + std::to_string(input.frames->size()));
+  }
+  return OkStatus();
 }
 
 }  // namespace vo

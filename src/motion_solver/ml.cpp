@@ -21,6 +21,7 @@
 #include <Eigen/QR>
 #include <Eigen/Eigenvalues>
 
+#include "geometry/stereo_projection.h"
 #include "vo/geometry/so3.h"
 
 namespace vo {
@@ -48,21 +49,10 @@ inline bool FlatToRounding(double c0, double c1, double step) {
          step < 10.0 * kRoundingFloorStep;
 }
 
-// Stereo projection (camera.h): (uL, vL, uR, vR) of a point in the left camera.
-Vector4d Project(const StereoCamera& c, const Eigen::Vector3d& X) {
-  const double iz = 1.0 / X.z();
-  return Vector4d(c.fx * X.x() * iz + c.cx, c.fy * X.y() * iz + c.cy,
-                  c.fx * (X.x() - c.baseline) * iz + c.cx, c.fy * X.y() * iz + c.cy);
-}
-
+// The stereo projection and its Jacobian (src/geometry/stereo_projection.h).
+Vector4d Project(const StereoCamera& c, const Eigen::Vector3d& X) { return StereoProject(c, X); }
 Matrix43d ProjectJacobian(const StereoCamera& c, const Eigen::Vector3d& X) {
-  const double iz = 1.0 / X.z(), iz2 = iz * iz;
-  Matrix43d J;
-  J << c.fx * iz, 0, -c.fx * X.x() * iz2,  //
-      0, c.fy * iz, -c.fy * X.y() * iz2,   //
-      c.fx * iz, 0, -c.fx * (X.x() - c.baseline) * iz2,  //
-      0, c.fy * iz, -c.fy * X.y() * iz2;
-  return J;
+  return StereoProjectJacobian(c, X);
 }
 
 bool PixelInformation(const StereoFeature& f, Vector4d* z, Matrix4d* W) {

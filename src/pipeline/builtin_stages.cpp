@@ -9,6 +9,7 @@
 #include "vo/detector.h"
 #include "vo/motion_solver.h"
 #include "vo/outlier_rejector.h"
+#include "vo/refiner.h"
 #include "vo/stereo_matcher.h"
 #include "vo/tracker.h"
 
@@ -24,6 +25,8 @@
 #include "vo/motion_solver/lm_cloud.h"
 #include "vo/motion_solver/ml.h"
 #include "vo/motion_solver/schonemann.h"
+#include "vo/refiner/none.h"
+#include "vo/refiner/window_ba.h"
 
 namespace vo {
 namespace internal {
@@ -62,6 +65,9 @@ void RegisterBuiltinStages() {
                                        [](const SchonemannOptions& o) { return MakeSchonemannSolver(o); });
   Add<MotionSolver, MlOptions>("ml", [](const MlOptions& o) { return MakeMlSolver(o); });
   Add<MotionSolver, LmCloudOptions>("lm_cloud", [](const LmCloudOptions& o) { return MakeLmCloudSolver(o); });
+  Add<Refiner, NoRefinerOptions>("none", [](const NoRefinerOptions& o) { return MakeNoRefiner(o); });
+  Add<Refiner, WindowBaOptions>("window_ba",
+                                [](const WindowBaOptions& o) { return MakeWindowBaRefiner(o); });
 }
 
 }  // namespace internal

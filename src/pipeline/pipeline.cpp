@@ -13,8 +13,10 @@
 #include "pipeline/motion_predictor.h"
 #include "pipeline/stage_call.h"
 #include "pipeline/stereo_order.h"
+#include "pipeline/track_store.h"
 #include "vo/geometry/so3.h"
 #include "vo/plugin.h"
+#include "vo/refiner/none.h"
 #include "vo/registry.h"
 
 namespace vo {
@@ -101,8 +103,13 @@ struct Pipeline::Impl {
   PipelineOptions options;
   std::vector<internal::HeadFrontEnd> heads;
   std::vector<std::unique_ptr<MotionSolver>> solvers;
+  std::unique_ptr<Refiner> refiner;  ///< never null ("none" by default)
   std::vector<std::string> plugins;
   internal::MotionPredictor predictor;
+  /// The back end's window (off when refiner->window_frames() == 0) and the
+  /// frame the next one links to (the last frame that was not a duplicate).
+  internal::TrackStore tracks;
+  WindowFrame prev_frame;
   internal::ImageMotionEstimator image_motion;
 
   bool has_prev = false;
@@ -148,7 +155,7 @@ struct Pipeline::Impl {
     std::string frozen;      ///< non-empty: why a camera looks frozen
   };
   Repeats CompareWithPrevious(const std::vector<StereoFrame>& frames) const;
-  MotionResult Bootstrap(internal::Clock::time_point t_frame);
+  MotionResult Bootstrap(std::int64_t frame_index, internal::Clock::time_point t_frame);
   const internal::ImageShift& Shift();
   int AttemptAll(const internal::MotionHypothesis& h, std::vector<internal::TrackAttempt>* attempts);
   Status Acquire(const MotionPrior& prior, MotionResult* result);
@@ -160,6 +167,9 @@ struct Pipeline::Impl {
   Status CheckPlausible(const MotionPrior& prior, int inliers);
   void RefineModels();
   void Integrate(MotionResult* result, internal::Clock::time_point t_frame);
+  void RunBackEnd(MotionResult* result);
+  void RecordTracks(const WindowFrame& curr);
+  void RefineWindow(MotionResult* result);
   void Reset() {
     for (internal::HeadFrontEnd& h : heads) h.Reset();
     has_prev = false;
@@ -168,6 +178,9 @@ struct Pipeline::Impl {
     T_world_curr.setIdentity();
     predictor.Reset();
     for (auto& s : solvers) s->Reset();
+    refiner->Reset();
+    tracks.Clear();
+    prev_frame = WindowFrame();
   }
 };
 
@@ -236,8 +249,10 @@ Pipeline::Impl::Repeats Pipeline::Impl::CompareWithPrevious(
   return r;
 }
 
-MotionResult Pipeline::Impl::Bootstrap(internal::Clock::time_point t_frame) {
+MotionResult Pipeline::Impl::Bootstrap(std::int64_t frame_index,
+                                       internal::Clock::time_point t_frame) {
   MotionResult result;
+  result.frame_index = frame_index;
   for (internal::HeadFrontEnd& h : heads) {
     (void)h.Bootstrap(&result.stages);  // a failed stage leaves no features: reported next frame
     result.num_features += static_cast<int>(h.curr.stereo.size());
@@ -250,6 +265,9 @@ MotionResult Pipeline::Impl::Bootstrap(internal::Clock::time_point t_frame) {
   result.total_ms = internal::MsSince(t_frame);
   has_prev = true;
   last_success = true;
+  prev_frame.frame_sequence = frame_sequence;
+  prev_frame.frame_index = result.frame_index;
+  prev_frame.T_world_cam = T_world_curr;
   return result;
 }
 
@@ -486,8 +504,58 @@ void Pipeline::Impl::Integrate(MotionResult* result, internal::Clock::time_point
   // Keep the rotation exactly orthonormal over long runs.
   T_world_curr.linear() = NearestRotation(T_world_curr.linear());
   result->T_world_curr = T_world_curr;
+  RunBackEnd(result);
   result->total_ms = internal::MsSince(t_frame);
   for (internal::HeadFrontEnd& h : heads) h.EndFrame();
+}
+
+void Pipeline::Impl::RunBackEnd(MotionResult* result) {
+  // Step 9: a successful frame joins the window and the window is refined; a
+  // failed one breaks the chain of motions, so the window restarts after it.
+  if (tracks.capacity() > 0 && result->success) {
+    WindowFrame curr;
+    curr.frame_sequence = frame_sequence;
+    curr.frame_index = result->frame_index;
+    curr.T_world_cam = T_world_curr;
+    RecordTracks(curr);
+    RefineWindow(result);
+  } else {
+    tracks.Clear();
+  }
+  prev_frame.frame_sequence = frame_sequence;
+  prev_frame.frame_index = result->frame_index;
+  prev_frame.T_world_cam = T_world_curr;
+}
+
+void Pipeline::Impl::RecordTracks(const WindowFrame& curr) {
+  // The reference head's committed correspondences with the final inliers
+  // (one head only: Build() refuses a refiner with extra heads).
+  const internal::Correspondences& c = heads.front().correspondences();
+  const std::vector<std::uint8_t> inlier(
+      w.inlier.begin(), w.inlier.begin() + static_cast<long>(std::min(c.P.size(), w.inlier.size())));
+  tracks.AddLinkedFrame(prev_frame, curr, c.P, c.Q, inlier);
+}
+
+void Pipeline::Impl::RefineWindow(MotionResult* result) {
+  RefinerInput in;
+  in.frames = &tracks.frames();
+  in.camera = &heads.front().camera;
+  RefinerOutput out;
+  // A refiner error is recorded in the summary; the frame keeps its odometry.
+  const Status st = internal::CallStage(
+      *refiner, Refiner::kStageKind, "", static_cast<int>(tracks.num_observations()),
+      &result->stages, [&] { return refiner->Refine(in, &out); },
+      [&] { return out.refined ? out.observations : 0; });
+  if (!st.ok() || !out.refined) return;
+  tracks.SetPoses(out.T_world_cam);
+  const std::vector<WindowFrame>& frames = tracks.frames();
+  for (std::size_t k = 1; k < frames.size(); ++k) {
+    result->refined.push_back({frames[k].frame_index, frames[k].T_world_cam});
+  }
+  T_world_curr = frames.back().T_world_cam;
+  result->T_world_curr = T_world_curr;
+  result->refined_covariance = out.covariance;
+  result->refined_covariance_valid = out.covariance_valid;
 }
 
 Status Pipeline::Impl::ValidateFrames(const std::vector<StereoFrame>& frames) const {
@@ -578,9 +646,7 @@ StatusOr<MotionResult> Pipeline::Impl::Process(const std::vector<StereoFrame>& f
   predictor.BeginFrame(has_prev ? frame.timestamp - heads.front().prev.timestamp : 0.0);
   for (std::size_t k = 0; k < heads.size(); ++k) heads[k].BeginFrame(frames[k]);
   if (!has_prev) {
-    MotionResult first = Bootstrap(t_frame);
-    first.frame_index = frame.index;
-    return first;
+    return Bootstrap(frame.index, t_frame);
   }
 
   // predict + track (Acquire) -> fuse -> fit [-> retrack] -> commit -> check -> integrate.
@@ -660,6 +726,7 @@ std::string Pipeline::EffectiveConfigYaml() const {
   fs << "motion_solvers" << "[";
   for (const auto& s : impl_->solvers) write_stage(nullptr, *s);
   fs << "]";
+  write_stage("refiner", *impl_->refiner);
   return fs.releaseAndGetString();
 }
 
@@ -675,6 +742,7 @@ struct PipelineBuilder::State {
   std::unique_ptr<Tracker> tracker;
   std::vector<std::unique_ptr<OutlierRejector>> rejectors;
   std::vector<std::unique_ptr<MotionSolver>> solvers;
+  std::unique_ptr<Refiner> refiner;
   std::vector<std::string> plugins;
   // Extra stereo heads (fusion) and the config nodes their stages are made from.
   std::vector<std::pair<StereoCamera, Eigen::Isometry3d>> extra_heads;
@@ -721,18 +789,22 @@ PipelineBuilder& PipelineBuilder::AddMotionSolver(std::unique_ptr<MotionSolver> 
   state_->solvers.push_back(std::move(s));
   return *this;
 }
+PipelineBuilder& PipelineBuilder::SetRefiner(std::unique_ptr<Refiner> r) {
+  state_->refiner = std::move(r);
+  return *this;
+}
 
 Status PipelineBuilder::FromConfig(const ConfigNode& root) {
   if (!root.IsMap()) return InvalidArgumentError(root.Where() + ": expected a map at the top level");
   static const char* kKeys[] = {"plugins", "pipeline", "camera", "detector", "stereo_matcher",
-                                "tracker", "outlier_rejectors", "motion_solvers"};
+                                "tracker", "outlier_rejectors", "motion_solvers", "refiner"};
   for (const std::string& key : root.Keys()) {
     bool known = false;
     for (const char* k : kKeys) known = known || key == k;
     if (!known) {
       return InvalidArgumentError(root.Where(key) + ": unknown key '" + key +
                                   "' (known keys: plugins, pipeline, camera, detector, "
-                                  "stereo_matcher, tracker, outlier_rejectors, motion_solvers)");
+                                  "stereo_matcher, tracker, outlier_rejectors, motion_solvers, refiner)");
     }
   }
   // Plugins first: they may provide the stages named below. Relative paths
@@ -764,6 +836,7 @@ Status PipelineBuilder::FromConfig(const ConfigNode& root) {
     VO_RETURN_IF_ERROR(CreateStage(root["stereo_matcher"], &state_->matcher));
   }
   if (root.Has("tracker")) VO_RETURN_IF_ERROR(CreateStage(root["tracker"], &state_->tracker));
+  if (root.Has("refiner")) VO_RETURN_IF_ERROR(CreateStage(root["refiner"], &state_->refiner));
   auto read_list = [&root](const char* key, auto* list) -> Status {
     if (!root.Has(key)) return OkStatus();
     ConfigNode seq = root[key];
@@ -812,9 +885,21 @@ StatusOr<Pipeline> PipelineBuilder::Build() {
                                    "' needs descriptors but detector '" + s.detector->name() +
                                    "' produces none");
   }
+  if (!s.refiner) {
+    StatusOr<std::unique_ptr<Refiner>> none = MakeNoRefiner();
+    VO_RETURN_IF_ERROR(none.status());
+    s.refiner = std::move(none).value();
+  }
+  if (s.refiner->window_frames() > 0 && !s.extra_heads.empty()) {
+    return FailedPreconditionError("refiner '" + s.refiner->name() +
+                                   "' refines one stereo head; this pipeline has " +
+                                   std::to_string(1 + s.extra_heads.size()));
+  }
   auto impl = std::make_unique<Pipeline::Impl>();
   impl->options = s.options;
   impl->solvers = std::move(s.solvers);
+  impl->refiner = std::move(s.refiner);
+  impl->tracks.Configure(impl->refiner->window_frames());
   impl->plugins = s.plugins;
   impl->predictor.Configure(s.options);
   internal::HeadFrontEnd h0;

@@ -53,7 +53,10 @@ Status LoadPlugin(const std::string& path) {
     return FailedPreconditionError(
         "plugin '" + path + "' (" + name + ") was built for stage API version " +
         std::to_string(version) + " but this vo provides version " +
-        std::to_string(VO_STAGE_API_VERSION) + "; rebuild the plugin against this vo");
+        std::to_string(VO_STAGE_API_VERSION) + "; rebuild the plugin against this vo" +
+        (version < VO_STAGE_API_VERSION
+             ? " (it is older: the stage API changes since are listed in docs/plugins.md)"
+             : ""));
   }
   if (info->register_stages == nullptr) {
     dlclose(handle);

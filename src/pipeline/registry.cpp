@@ -8,6 +8,7 @@
 #include "vo/detector.h"
 #include "vo/motion_solver.h"
 #include "vo/outlier_rejector.h"
+#include "vo/refiner.h"
 #include "vo/stereo_matcher.h"
 #include "vo/tracker.h"
 
@@ -101,5 +102,6 @@ template class Registry<StereoMatcher>;
 template class Registry<Tracker>;
 template class Registry<OutlierRejector>;
 template class Registry<MotionSolver>;
+template class Registry<Refiner>;
 
 }  // namespace vo

@@ -20,6 +20,7 @@ TEST(BuiltinRegistry, ListsEveryShippedStage) {
             (std::vector<std::string>{"ransac_f", "residual_rigidity", "rigidity"}));
   EXPECT_EQ(Registry<MotionSolver>::Names(),
             (std::vector<std::string>{"lm_cloud", "ml", "schonemann"}));
+  EXPECT_EQ(Registry<Refiner>::Names(), (std::vector<std::string>{"none", "window_ba"}));
 }
 
 TEST(BuiltinRegistry, UnknownNameListsTheBuiltins) {
@@ -39,6 +40,8 @@ INSTANTIATE_TEST_SUITE_P(Builtin, OutlierRejectorConformance,
                          ::testing::Values("rigidity", "residual_rigidity", "ransac_f"), ParamName);
 INSTANTIATE_TEST_SUITE_P(Builtin, MotionSolverConformance,
                          ::testing::Values("schonemann", "ml", "lm_cloud"), ParamName);
+INSTANTIATE_TEST_SUITE_P(Builtin, RefinerConformance, ::testing::Values("none", "window_ba"),
+                         ParamName);
 
 }  // namespace
 }  // namespace testing

@@ -22,6 +22,19 @@ TEST(Plugin, WrongApiVersionIsRefusedNamingBothVersions) {
             std::string::npos);
 }
 
+TEST(Plugin, PluginOfThePreviousApiIsRefusedAsOlder) {
+  // Version 3 plugins predate the Refiner stage (docs/plugins.md history).
+  Status s = LoadPlugin(VO_OLD_VERSION_PLUGIN);
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.code(), StatusCode::kFailedPrecondition);
+  EXPECT_NE(s.message().find("built for stage API version " +
+                             std::to_string(VO_STAGE_API_VERSION - 1)),
+            std::string::npos)
+      << s.message();
+  EXPECT_NE(s.message().find("it is older"), std::string::npos) << s.message();
+  EXPECT_EQ(VO_STAGE_API_VERSION, 4);
+}
+
 TEST(Plugin, MissingFileAndNonPluginAreRefused) {
   Status missing = LoadPlugin("/nonexistent/libplugin.so");
   ASSERT_FALSE(missing.ok());

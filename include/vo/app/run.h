@@ -7,7 +7,14 @@
 //
 // Output folder (created; nothing is written when `out` is empty):
 //   config.yaml            the effective pipeline configuration
-//   trajectory_kitti.txt   T_world_cam per frame (KITTI, one line per frame)
+//   trajectory_kitti.txt   T_world_cam per frame (KITTI, one line per frame),
+//                          written as the run goes: the pose known when the
+//                          frame was processed (a crash loses nothing)
+//   trajectory_refined_kitti.txt  the same frames with their FINAL poses: a
+//                          back end (refiner) refines poses already written;
+//                          written at the end of the run, also when it stops
+//                          early or is interrupted (RunCallbacks::stop_requested).
+//                          Without a refiner it equals trajectory_kitti.txt.
 //   trajectory_tum.txt     the same with timestamps (TUM)
 //   stats.csv              one row per frame (vo::FrameStatsWriter)
 //   covariance.txt         per frame: index + the 36 values of T_prev_curr's 6x6
@@ -101,6 +108,11 @@ struct RunCallbacks {
   std::function<void(const RunProgress&)> progress;
   /// Warnings as they arise (also collected in RunSummary::warnings).
   std::function<void(const std::string&)> warning;
+  /// Asked before each frame; true ends the run there like a stop
+  /// (RunSummary::stopped, stop_reason "interrupted"), the output files
+  /// (trajectory_refined_kitti.txt included) and the evaluation still written.
+  /// vo_run sets it from SIGINT/SIGTERM.
+  std::function<bool()> stop_requested;
 };
 
 struct RunSummary {
@@ -114,7 +126,10 @@ struct RunSummary {
   bool stopped = false;
   std::string stop_reason;
   std::vector<std::string> warnings;
-  std::vector<Eigen::Isometry3d> T_world_cam;  ///< per frame
+  std::vector<Eigen::Isometry3d> T_world_cam;  ///< per frame, as written when processed
+  /// Per frame, the final poses (the back end's last refinement of each);
+  /// equal to T_world_cam without a refiner. The evaluation uses these.
+  std::vector<Eigen::Isometry3d> T_world_cam_refined;
   /// With ground truth: the evaluation, eval.json's text (with the motion
   /// NEES) and the human-readable summary.
   bool evaluated = false;

@@ -1,6 +1,6 @@
 // Copyright (c) 2026 The vo authors. BSD-3-Clause.
 //
-// Conformance suites for the five stage interfaces, for vo's own stages and for
+// Conformance suites for the six stage interfaces, for vo's own stages and for
 // plugin authors. Each suite is a value-parameterised GoogleTest over stage
 // names; it creates the stage through the registry with default options and
 // checks the interface contract on a synthetic, exactly known scene.
@@ -24,8 +24,10 @@
 #include "vo/detector.h"
 #include "vo/motion_solver.h"
 #include "vo/outlier_rejector.h"
+#include "vo/refiner.h"
 #include "vo/registry.h"
 #include "vo/stereo_matcher.h"
+#include "vo/testing/refiner_scene.h"
 #include "vo/tracker.h"
 
 namespace vo {
@@ -305,5 +307,77 @@ TEST_P(TrackerConformance, ProducesValidMatchesOnAnEasyPair) {
   }
 }
 
+// ----------------------------------------------------------------------------
+class RefinerConformance : public ::testing::TestWithParam<std::string> {
+ protected:
+  std::unique_ptr<Refiner> Make() {
+    auto r = Registry<Refiner>::Create(GetParam(), ConfigNode());
+    EXPECT_TRUE(r.ok()) << r.status().ToString();
+    return r.ok() ? std::move(r).value() : nullptr;
+  }
+  static int Frames(const Refiner& r) { return std::max(2, std::min(r.window_frames(), 6)); }
+};
+
+TEST_P(RefinerConformance, KeepsAnExactWindowAndItsOldestPose) {
+  auto r = Make();
+  ASSERT_TRUE(r);
+  EXPECT_GE(r->window_frames(), 0);
+  RefinerScene scene;
+  std::vector<Eigen::Isometry3d> truth;
+  const std::vector<WindowFrame> window = scene.Window(Frames(*r), 80, 0.0, 1, &truth);
+  RefinerInput in;
+  in.frames = &window;
+  in.camera = &scene.camera;
+  RefinerOutput out;
+  ASSERT_TRUE(r->Refine(in, &out).ok());
+  ASSERT_EQ(out.T_world_cam.size(), window.size());
+  EXPECT_TRUE(out.T_world_cam.front().matrix() == window.front().T_world_cam.matrix())
+      << "the oldest pose is the gauge";
+  for (std::size_t k = 0; k < window.size(); ++k) {
+    EXPECT_LT((out.T_world_cam[k].matrix() - truth[k].matrix()).norm(), 1e-6) << "frame " << k;
+  }
+  if (!out.refined) EXPECT_FALSE(out.failure_reason.empty());
+  if (out.covariance_valid) {
+    EXPECT_TRUE(out.covariance.allFinite());
+    EXPECT_LT((out.covariance - out.covariance.transpose()).norm(), 1e-9 * (1 + out.covariance.norm()));
+    EXPECT_GT(out.covariance.determinant(), 0.0);
+  }
+}
+
+TEST_P(RefinerConformance, RefusesBadInputAndIsDeterministic) {
+  auto r1 = Make();
+  auto r2 = Make();
+  ASSERT_TRUE(r1 && r2);
+  RefinerScene scene;
+  std::vector<Eigen::Isometry3d> truth;
+  std::vector<WindowFrame> window = scene.Window(Frames(*r1), 60, 0.5, 2, &truth);
+  RefinerInput in;
+  in.frames = &window;
+  in.camera = &scene.camera;
+  RefinerOutput a, b;
+  ASSERT_TRUE(r1->Refine(in, &a).ok());
+  ASSERT_TRUE(r2->Refine(in, &b).ok());
+  ASSERT_EQ(a.T_world_cam.size(), b.T_world_cam.size());
+  for (std::size_t k = 0; k < a.T_world_cam.size(); ++k) {
+    EXPECT_TRUE(a.T_world_cam[k].matrix() == b.T_world_cam[k].matrix()) << "not deterministic";
+  }
+  RefinerOutput out;
+  EXPECT_FALSE(r1->Refine(RefinerInput(), &out).ok());
+  EXPECT_FALSE(r1->Refine(in, nullptr).ok());
+  const std::vector<WindowFrame> empty;
+  RefinerInput none = in;
+  none.frames = &empty;
+  EXPECT_FALSE(r1->Refine(none, &out).ok());
+  std::vector<WindowFrame> twice = window;
+  twice.back().observations.push_back(twice.back().observations.front());
+  in.frames = &twice;
+  EXPECT_FALSE(r1->Refine(in, &out).ok()) << "two observations of one landmark in a frame";
+  std::vector<WindowFrame> nan = window;
+  nan.back().T_world_cam.translation().x() = std::nan("");
+  in.frames = &nan;
+  EXPECT_FALSE(r1->Refine(in, &out).ok()) << "non-finite pose";
+}
+
 }  // namespace testing
 }  // namespace vo
+

@@ -1,0 +1,66 @@
+# best + window_ba (issue 13). The base, best.yaml, follows:
+# Full numbers and commands: docs/results.md. Each choice was measured one at a
+# time on kitti-06-000-050 (segments 5..50 m: t_err / r_err deg/m / est-gt path
+# ratio / ms per frame as printed by vo_run on the loaded 2-core machine), and
+# checked on kitti-raw-0926-0001 (0 failed frames) and the synthetic drive.
+#
+#   Johansson front end + rigidity + schonemann->ml(3d) (start)   1.10 % / 0.0141 / 1.009 / 7
+#   + target_per_cell 40 (+ model_refinement)                     0.92 % / 0.0147 / 1.007 / 14
+#   ml residual reprojection (QR Schur complement fix)            1.29 % / 0.0137 / 1.011 / 20
+#   + estimate_disparity_offset (delta -> +0.35 px on KITTI 06)   0.63 % / 0.0139 / 1.000 / 21
+#   model_refinement off (no effect on pixel residuals)           0.62 % / 0.0143 / 1.000 / 21
+# Why: every front end overestimated the path by ~0.9 % on KITTI (1.000 on the
+# exact-calibration synthetic drive) and the excess grew with max_depth: the
+# signature of a constant disparity offset (far points are stretched most).
+# The reprojection ML estimates it online from the images alone (no ground
+# truth; on the synthetic drive it stays at ~0 px, see docs/results.md).
+# Tried and NOT taken (one change each, 3d ML base): residual_rigidity 0.98 %;
+# max_track_age 10 0.98 %; 6x12 grid x 20 0.93 % (18 ms); target 60 0.89 % (34 ms);
+# max_depth 200 0.93 %; rigidity max_partners 50 0.91 %; JPL correlation stereo +
+# tracking on FAST corners (fast_grid descriptor none + pyramid_correlation [1,0] +
+# predicted_correlation refine none) 1.07 % at 100-150 ms; target 25 with the final
+# solver 0.68 % (13 ms, less margin to the 0.7 % target).
+pipeline:
+  min_inliers: 8
+  max_refits: 3
+  fallback: constant_velocity
+  prediction: constant_velocity
+  # Model refinement (Doc 6.5 p.30-31) helps the 3-D residual (1.10 -> 0.97 %)
+  # but the reprojection ML reads pixels, not the fused point: 0.63 % with, 0.62 % without.
+  model_refinement: false
+detector:
+  # Johansson 2.4/3.4.1 adaptive-grid FAST + BRIEF (3.5.1). 4x8 grid as in
+  # johansson.yaml; 40 per cell (80 kept) instead of 25: ~270 instead of ~175
+  # inliers per frame (0.68 -> 0.62 % with the final solver) for ~+7 ms.
+  name: fast_grid
+  options: { grid_rows: 4, grid_cols: 8, target_per_cell: 40, max_per_cell: 80, descriptor: brief }
+stereo_matcher:
+  # Johansson 3.6-3.8 (box + ratio + left-right + calibrated-F check, Kanatani
+  # correction, DLT). max_depth 100 m as in johansson.yaml.
+  name: brief_stereo
+  options: { max_dy: 15, min_depth: 1.0, max_depth: 100.0, epipolar_threshold: 2.0 }
+tracker:
+  # Johansson 3.6 four-image BRIEF matching; box centred on the constant-velocity
+  # prediction (use_prediction default); the box grows to 1 sigma of the
+  # predicted pixel when that exceeds 50 px (issue 12 acquisition).
+  name: brief_temporal
+  options: { box_sigma_multiplier: 1.0 }
+outlier_rejectors:
+  # Johansson 3.7.2 RANSAC-F over the four image pairs, then JPL rigidity test #1
+  # (Doc 6.5 p.24) on the 3-D points (F cannot see mismatches along epipolar lines).
+  - { name: ransac_f }
+  - rigidity
+motion_solvers:
+  # JPL Doc 6.5 p.27 weighted SVD seed, then ML as a two-frame bundle adjustment
+  # in pixels (the "reprojection refinement"; unbiased where the 3-D residual is
+  # not: synthetic drive 0.07 % vs 0.19 % t_err), with the online disparity-offset
+  # self-calibration (ml.h; prior 0 +- 0.5 px, running sigma floor 0.02 px),
+  # and Sigma_M scaled by the a posteriori variance factor when the residuals
+  # exceed the input covariances (ml.h covariance_scaling; same trajectory).
+  - { name: schonemann, options: { weighting: covariance } }
+  - { name: ml, options: { residual: reprojection, estimate_disparity_offset: true, covariance_scaling: residual } }
+# Issue 13: best.yaml plus the sliding-window bundle adjustment back end
+# (refiner/window_ba.h); figures in docs/results.md "Refiner".
+refiner:
+  name: window_ba
+  options: { window_frames: 10, loss: huber, loss_scale: 2.0 }

@@ -1,0 +1,1 @@
+vo_add_test_dir()
