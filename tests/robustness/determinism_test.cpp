@@ -65,6 +65,21 @@ TEST(Determinism, SamePresetTwiceIsByteIdentical) {
   }
 }
 
+TEST(Determinism, TheRefinerPresetIsByteIdenticalAcrossRunsAndThreads) {
+  // Issue 13: best + window_ba (the refined poses are T_world_curr), the
+  // faulty frame 5 restarting the window.
+  const std::string preset = "experiments/best_window_ba";
+  const int threads = cv::getNumThreads();
+  const std::string a = Fingerprint(preset);
+  const std::string b = Fingerprint(preset);
+  cv::setNumThreads(1);
+  const std::string one = Fingerprint(preset);
+  cv::setNumThreads(threads);
+  ASSERT_FALSE(a.empty());
+  EXPECT_TRUE(a == b) << "two runs differ";
+  EXPECT_TRUE(a == one) << "1 thread differs from " << threads;
+}
+
 TEST(Determinism, OneThreadAndDefaultThreadsAreByteIdentical) {
   const int threads = cv::getNumThreads();
   std::printf("OpenCV default threads: %d\n", threads);
