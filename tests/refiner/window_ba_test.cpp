@@ -7,6 +7,7 @@
 #include "vo/refiner/window_ba.h"
 
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -104,6 +105,7 @@ TEST(WindowBa, NewestPoseCovarianceIsConsistent) {
     sum += e.dot(out.covariance.ldlt().solve(e));
   }
   const double mean = sum / kDraws;
+  std::printf("newest-pose NEES mean over %d windows: %.3f\n", kDraws, mean);
   EXPECT_GT(mean, 6.0 - 1.96 * std::sqrt(12.0 / kDraws));
   EXPECT_LT(mean, 6.0 + 1.96 * std::sqrt(12.0 / kDraws));
 }
