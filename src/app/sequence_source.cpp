@@ -95,11 +95,14 @@ StatusOr<SequenceSource> OpenEuroc(const RunOptions& o) {
   return src;
 }
 
-StatusOr<SequenceSource> OpenSimulated(const RunOptions& o) {
+// `scenario` receives the scenario (its platform prior serves --prior scenario).
+StatusOr<SequenceSource> OpenSimulated(const RunOptions& o,
+                                       std::shared_ptr<const sim::Scenario>* scenario) {
   const std::string name = o.simulate.empty() ? "drive" : o.simulate;
   VO_ASSIGN_OR_RETURN(sim::Scenario sc,
                       sim::MakeScenario(name, o.frames, static_cast<std::uint64_t>(o.seed)));
-  auto shared = std::make_shared<sim::Scenario>(std::move(sc));
+  auto shared = std::make_shared<const sim::Scenario>(std::move(sc));
+  *scenario = shared;
   const std::vector<int> idx = SelectFrames(o, static_cast<int>(shared->T_world_cam.size()));
   if (idx.empty()) return InvalidArgumentError("--first/--last select no synthetic frame");
   SequenceSource src;
@@ -129,19 +132,18 @@ StatusOr<SequenceSource> OpenSimulated(const RunOptions& o) {
   return src;
 }
 
-// The scenario's own platform prior (RunOptions::prior "scenario").
-StatusOr<PlatformPrior> ScenarioPrior(const RunOptions& o) {
-  VO_ASSIGN_OR_RETURN(sim::Scenario sc, sim::MakeScenario(o.simulate, o.frames,
-                                                          static_cast<std::uint64_t>(o.seed)));
-  if (sc.platform_prior.empty()) {
+// The scenario's own platform prior (RunOptions::prior "scenario"); `sc` is
+// null when the source is not simulated.
+StatusOr<PlatformPrior> ScenarioPrior(const RunOptions& o, const sim::Scenario* sc) {
+  if (sc == nullptr || sc->platform_prior.empty()) {
     return InvalidArgumentError("--prior scenario: scenario '" + o.simulate +
                                 "' has no platform prior (rover_slip has one)");
   }
-  Eigen::Isometry3d X = sc.T_platform_cam;
+  Eigen::Isometry3d X = sc->T_platform_cam;
   if (!o.prior_frame.empty()) {
     VO_ASSIGN_OR_RETURN(X, ReadPoseLine(o.prior_frame));
   }
-  return PlatformPrior::Create(std::move(sc.platform_prior), X, o.prior_sigma);
+  return PlatformPrior::Create(sc->platform_prior, X, o.prior_sigma);
 }
 
 // Gives every frame after the first the prior's motion from the previous
@@ -169,10 +171,11 @@ Status AttachPrior(std::shared_ptr<const PlatformPrior> prior, const std::string
   return OkStatus();
 }
 
-StatusOr<SequenceSource> OpenBase(const RunOptions& options) {
+StatusOr<SequenceSource> OpenBase(const RunOptions& options,
+                                  std::shared_ptr<const sim::Scenario>* scenario) {
   if (!options.kitti.empty()) return OpenKitti(options);
   if (!options.euroc.empty()) return OpenEuroc(options);
-  return OpenSimulated(options);
+  return OpenSimulated(options, scenario);
 }
 
 }  // namespace
@@ -216,10 +219,11 @@ Status RunOptions::Validate() const {
 
 StatusOr<SequenceSource> OpenSequence(const RunOptions& options) {
   VO_RETURN_IF_ERROR(options.Validate());
-  VO_ASSIGN_OR_RETURN(SequenceSource src, OpenBase(options));
+  std::shared_ptr<const sim::Scenario> scenario;
+  VO_ASSIGN_OR_RETURN(SequenceSource src, OpenBase(options, &scenario));
   if (options.prior.empty()) return src;
   auto prior = options.prior == kScenarioPrior
-                   ? ScenarioPrior(options)
+                   ? ScenarioPrior(options, scenario.get())
                    : PlatformPrior::Open(options.prior, options.prior_frame, options.prior_sigma);
   if (!prior.ok()) return prior.status();
   VO_RETURN_IF_ERROR(AttachPrior(std::make_shared<const PlatformPrior>(std::move(*prior)),

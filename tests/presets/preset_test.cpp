@@ -12,6 +12,7 @@
 
 #include <gtest/gtest.h>
 
+#include "support/presets.h"
 #include "vo/eval/metrics.h"
 #include "vo/io/kitti.h"
 #include "vo/pipeline.h"
@@ -38,15 +39,6 @@ struct Preset {
 };
 
 std::ostream& operator<<(std::ostream& os, const Preset& p) { return os << p.name; }
-
-StatusOr<Pipeline> Build(const std::string& preset, const StereoCamera& camera) {
-  VO_ASSIGN_OR_RETURN(ConfigNode root,
-                      ConfigNode::LoadFile(std::string(VO_SOURCE_DIR) + "/configs/" + preset + ".yaml"));
-  PipelineBuilder b;
-  VO_RETURN_IF_ERROR(b.FromConfig(root));
-  b.SetCamera(camera);
-  return b.Build();
-}
 
 struct RunResult {
   std::vector<Eigen::Isometry3d> poses;
@@ -77,7 +69,7 @@ void RunKitti(const std::string& preset, const std::string& dir,
               std::vector<Eigen::Isometry3d>* ground_truth, RunResult* run) {
   auto seq = KittiSequence::Open(dir);
   ASSERT_TRUE(seq.ok()) << seq.status().ToString();
-  auto p = Build(preset, seq->camera());
+  auto p = testing::BuildPreset(preset, seq->camera());
   ASSERT_TRUE(p.ok()) << p.status().ToString();
   *run = RunPipeline(&*p, seq->size(), [&](int i) { return seq->Read(i); });
   ASSERT_EQ(static_cast<int>(run->poses.size()), seq->size());
@@ -128,7 +120,7 @@ TEST_P(PresetTest, RunsTheSyntheticDriveWithinBoundAndDeterministically) {
   for (const Eigen::Isometry3d& T : sc->T_world_cam) gt.push_back(sc->T_world_cam.front().inverse() * T);
   RunResult runs[2];
   for (RunResult& run : runs) {
-    auto p = Build(GetParam().name, sc->camera);
+    auto p = testing::BuildPreset(GetParam().name, sc->camera);
     ASSERT_TRUE(p.ok()) << p.status().ToString();
     run = RunPipeline(&*p, static_cast<int>(frames.size()), [&](int i) { return StatusOr<StereoFrame>(frames[static_cast<std::size_t>(i)]); });
     ASSERT_EQ(run.poses.size(), frames.size());

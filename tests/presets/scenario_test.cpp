@@ -23,6 +23,7 @@
 
 #include <gtest/gtest.h>
 
+#include "support/presets.h"
 #include "vo/geometry/so3.h"
 #include "vo/pipeline.h"
 #include "vo/sim/trajectories.h"
@@ -96,12 +97,7 @@ TEST_P(ScenarioPiece, NoConfidentWrongMotionAndRecovers) {
   FindPiece(base, sc->T_world_cam, &first, &last);
   ASSERT_GT(last - first, 10);
 
-  auto root = ConfigNode::LoadFile(std::string(VO_SOURCE_DIR) + "/configs/" + c.preset + ".yaml");
-  ASSERT_TRUE(root.ok()) << root.status().ToString();
-  PipelineBuilder b;
-  ASSERT_TRUE(b.FromConfig(*root).ok());
-  b.SetCamera(sc->camera);
-  auto pipe = b.Build();
+  auto pipe = testing::BuildPreset(c.preset, sc->camera);
   ASSERT_TRUE(pipe.ok()) << pipe.status().ToString();
 
   sim::RenderOptions ro;

@@ -18,7 +18,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
-#include "vo/config.h"
+#include "support/presets.h"
 #include "vo/pipeline.h"
 #include "vo/sim/world.h"
 
@@ -26,15 +26,6 @@ namespace vo {
 namespace {
 
 constexpr int kFrames = 24, kFault = 12;
-
-StatusOr<Pipeline> Build(const std::string& preset, const StereoCamera& camera) {
-  VO_ASSIGN_OR_RETURN(ConfigNode root,
-                      ConfigNode::LoadFile(std::string(VO_SOURCE_DIR) + "/configs/" + preset + ".yaml"));
-  PipelineBuilder b;
-  VO_RETURN_IF_ERROR(b.FromConfig(root));
-  b.SetCamera(camera);
-  return b.Build();
-}
 
 double TranslationSigma(const MotionResult& r) {
   return r.covariance_valid ? std::sqrt(r.covariance.bottomRightCorner<3, 3>().trace()) : NAN;
@@ -59,7 +50,7 @@ Factor Measure(const std::string& preset, const std::function<void(StereoFrame*)
   Factor f;
   auto sc = sim::MakeScenario("drive", kFrames, 4);
   if (!sc.ok()) return f;
-  auto p = Build(preset, sc->camera);
+  auto p = testing::BuildPreset(preset, sc->camera);
   if (!p.ok()) return f;
   sim::RenderOptions ro;
   ro.noise_sigma = 1.0;

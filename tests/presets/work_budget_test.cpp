@@ -15,6 +15,7 @@
 
 #include <gtest/gtest.h>
 
+#include "support/presets.h"
 #include "vo/io/kitti.h"
 #include "vo/pipeline.h"
 
@@ -39,14 +40,7 @@ using Work = std::map<std::string, double>;
 
 Work Measure(const std::string& preset, const KittiSequence& seq) {
   Work w;
-  StatusOr<ConfigNode> root =
-      ConfigNode::LoadFile(std::string(VO_SOURCE_DIR) + "/configs/" + preset + ".yaml");
-  EXPECT_TRUE(root.ok()) << root.status().message();
-  if (!root.ok()) return w;
-  PipelineBuilder b;
-  EXPECT_TRUE(b.FromConfig(*root).ok());
-  b.SetCamera(seq.camera());
-  StatusOr<Pipeline> pipe = b.Build();
+  StatusOr<Pipeline> pipe = testing::BuildPreset(preset, seq.camera());
   EXPECT_TRUE(pipe.ok()) << pipe.status().message();
   if (!pipe.ok()) return w;
   for (int i = 0; i < kFrames && i < seq.size(); ++i) {
