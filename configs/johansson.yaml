@@ -16,7 +16,12 @@ pipeline:
   prediction: constant_velocity
 detector:
   name: fast_grid
-  options: { grid_rows: 4, grid_cols: 8, target_per_cell: 25, descriptor: brief }
+  # detect_level -1 (auto, not in the thesis; issue 12): corners are found at
+  # pyramid level 1 when the noise-corrected blur ratio says level 0 is
+  # oversampled (3 px blur); sharp images stay at level 0, byte for byte
+  # (kitti-06 and the clean scenarios unchanged). kitti-06 with 3 px blur +
+  # 4 DN + 15 % gain: 2.86 -> 1.17 % (docs/results.md "Session 6").
+  options: { grid_rows: 4, grid_cols: 8, target_per_cell: 25, descriptor: brief, detect_level: -1 }
 stereo_matcher:
   name: brief_stereo
   options: { max_dy: 15, min_depth: 1.0, max_depth: 100.0, epipolar_threshold: 2.0 }

@@ -18,7 +18,7 @@ struct FrameState {
   std::int64_t index = 0;
   double timestamp = 0.0;
   /// Level 0 is the rectified CV_8UC1 image; level k is pyrDown applied k times
-  /// (pixel (u, v) at level 0 maps to ((u + 0.5) / 2^k - 0.5, …) at level k).
+  /// (pixel (u, v) at level 0 is (u / 2^k, v / 2^k) at level k: Level0ToLevel).
   std::vector<cv::Mat> left_pyramid;
   std::vector<cv::Mat> right_pyramid;
   FeatureSet left_features;    ///< detector output for the left image
@@ -33,6 +33,21 @@ struct FrameState {
     stereo.clear();
   }
 };
+
+/// Coordinates between pyramid levels. cv::pyrDown's 5-tap filter is centred
+/// on the even pixels it keeps (pixel i of level 1 is the weighted mean of
+/// level-0 pixels 2i-2 .. 2i+2; a ramp u at level 0 reads 2i there), so level-0
+/// u is u / 2^k at level k. (Until session 6 the code used the area-averaging
+/// mapping (u + 0.5) / 2^k - 0.5, which put every level-k position
+/// (2^k - 1) / 2 level-0 px off: 0.5 px at level 1.)
+inline double Level0ToLevel(double u, int k) { return u / static_cast<double>(1 << k); }
+inline double LevelToLevel0(double u, int k) { return u * static_cast<double>(1 << k); }
+inline Eigen::Vector2d Level0ToLevel(const Eigen::Vector2d& uv, int k) {
+  return uv / static_cast<double>(1 << k);
+}
+inline Eigen::Vector2d LevelToLevel0(const Eigen::Vector2d& uv, int k) {
+  return uv * static_cast<double>(1 << k);
+}
 
 /// Builds `levels` pyramid levels of `image` into `*pyramid`, reusing its
 /// buffers when sizes match. levels >= 1.

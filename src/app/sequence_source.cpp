@@ -171,6 +171,29 @@ Status AttachPrior(std::shared_ptr<const PlatformPrior> prior, const std::string
   return OkStatus();
 }
 
+// Real images with the renderer's nuisances (--noise, --blur, --gain-jitter
+// on KITTI or EuRoC): every frame goes through sim::DegradeStereo, seeded by
+// the run's seed and the frame's number in the data set, so a rerun is the same.
+void AttachNuisance(const RunOptions& o, SequenceSource* src) {
+  sim::RenderOptions ro;
+  ro.noise_sigma = o.noise;
+  ro.blur_sigma = o.blur;
+  ro.gain_jitter = o.gain_jitter;
+  const std::uint64_t seed = static_cast<std::uint64_t>(o.seed);
+  const std::vector<int> numbers = src->frame_numbers;
+  auto read = src->read;
+  src->read = [read, ro, seed, numbers](int i) -> StatusOr<StereoFrame> {
+    VO_ASSIGN_OR_RETURN(StereoFrame f, read(i));
+    const int n = i >= 0 && i < static_cast<int>(numbers.size()) ? numbers[static_cast<std::size_t>(i)] : i;
+    VO_RETURN_IF_ERROR(sim::DegradeStereo(ro, seed * 1000003ull + static_cast<std::uint64_t>(n), &f)
+                           .WithContext("frame " + std::to_string(n)));
+    return f;
+  };
+  src->warnings.push_back("real images degraded as asked: noise " + std::to_string(o.noise) +
+                          " DN, blur " + std::to_string(o.blur) + " px, gain jitter " +
+                          std::to_string(o.gain_jitter));
+}
+
 StatusOr<SequenceSource> OpenBase(const RunOptions& options,
                                   std::shared_ptr<const sim::Scenario>* scenario) {
   if (!options.kitti.empty()) return OpenKitti(options);
@@ -221,6 +244,8 @@ StatusOr<SequenceSource> OpenSequence(const RunOptions& options) {
   VO_RETURN_IF_ERROR(options.Validate());
   std::shared_ptr<const sim::Scenario> scenario;
   VO_ASSIGN_OR_RETURN(SequenceSource src, OpenBase(options, &scenario));
+  const bool nuisance = options.noise > 0 || options.blur > 0 || options.gain_jitter > 0;
+  if (nuisance && options.simulate.empty() && scenario == nullptr) AttachNuisance(options, &src);
   if (options.prior.empty()) return src;
   auto prior = options.prior == kScenarioPrior
                    ? ScenarioPrior(options, scenario.get())

@@ -5,6 +5,7 @@
 // ... and the total number of features approximately constant", 3.4.1 FAST with
 // non-maximal suppression), plus BRIEF (3.5.1) when descriptor == "brief".
 #include "vo/detector/fast_grid.h"
+#include "detector/blur_measure.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -108,32 +109,15 @@ class FastGridDetectorImpl final : public FastGridDetector {
   }
   int detect_level() const override { return level_; }
 
-  // Mean absolute first difference (x and y) over every 4th row.
-  static double MeanAbsDifference(const cv::Mat& img) {
-    double sum = 0.0;
-    long n = 0;
-    for (int y = 0; y + 1 < img.rows; y += 4) {
-      const std::uint8_t* r0 = img.ptr<std::uint8_t>(y);
-      const std::uint8_t* r1 = img.ptr<std::uint8_t>(y + 1);
-      for (int x = 0; x + 1 < img.cols; ++x) {
-        sum += std::abs(r0[x + 1] - r0[x]) + std::abs(r1[x] - r0[x]);
-        n += 2;
-      }
-    }
-    return n > 0 ? sum / static_cast<double>(n) : 0.0;
-  }
-
-  // detect_level "auto" (header): the level the left image asks for.
+  // detect_level "auto" (header): the level the left image asks for, from
+  // the noise-corrected blur ratios q_L (detector/blur_measure.h).
   int MeasuredLevel(const std::vector<cv::Mat>& pyramid) const {
     const int top = std::min<int>(options_.max_level, static_cast<int>(pyramid.size()) - 1);
+    if (top <= 0) return 0;
+    const std::vector<cv::Mat> used(pyramid.begin(), pyramid.begin() + top + 1);
+    const std::vector<double> q = BlurRatios(used);
     int level = 0;
-    double g = MeanAbsDifference(pyramid[0]);
-    while (level < top) {
-      const double g_up = MeanAbsDifference(pyramid[static_cast<std::size_t>(level + 1)]);
-      if (!(g > 0.0) || g_up / g <= options_.auto_blur_ratio) break;
-      ++level;
-      g = g_up;
-    }
+    while (level < top && q[static_cast<std::size_t>(level)] > options_.auto_blur_ratio) ++level;
     return level;
   }
 
@@ -161,7 +145,7 @@ class FastGridDetectorImpl final : public FastGridDetector {
     const double scale = std::ldexp(1.0, -L);
     std::vector<Feature2D> retained = retained_level0;
     if (L > 0) {
-      for (Feature2D& f : retained) f.uv = ((f.uv.array() + 0.5) * scale - 0.5).matrix();
+      for (Feature2D& f : retained) f.uv = Level0ToLevel(f.uv, L);
     }
     SideState& st = sides_[static_cast<int>(side) & 1];
     if (st.size != image.size()) {  // new sequence geometry: restart adaptation
@@ -247,7 +231,7 @@ class FastGridDetectorImpl final : public FastGridDetector {
     if (L > 0) {
       const double up = std::ldexp(1.0, L);
       for (Feature2D& f : out->features) {
-        f.uv = ((f.uv.array() + 0.5) * up - 0.5).matrix();
+        f.uv = LevelToLevel0(f.uv, L);
         f.covariance *= up * up;
       }
     }

@@ -318,6 +318,52 @@ double FrameGain(const RenderOptions& options, std::uint64_t frame_seed) {
   return options.gain * rng.Uniform(1.0 - options.gain_jitter, 1.0 + options.gain_jitter);
 }
 
+namespace {
+// The camera's nuisances after the gain, on a CV_32F image in grey levels:
+// Gaussian blur (blur_sigma), then white Gaussian noise (noise_sigma) from
+// `noise_seed`'s stream.
+void BlurAndAddNoise(const RenderOptions& options, std::uint64_t noise_seed, cv::Mat* img) {
+  if (options.blur_sigma > 0) {
+    cv::GaussianBlur(*img, *img, cv::Size(0, 0), options.blur_sigma, options.blur_sigma,
+                     cv::BORDER_REFLECT);
+  }
+  if (options.noise_sigma > 0) {
+    Rng rng(noise_seed);
+    const std::vector<float>& table = GaussianTable();
+    const float sigma = static_cast<float>(options.noise_sigma);
+    for (int r = 0; r < img->rows; ++r) {
+      float* p = img->ptr<float>(r);
+      for (int c = 0; c < img->cols; c += 4) {
+        std::uint64_t bits = rng.Next();  // four 16-bit table indices
+        for (int k = c; k < std::min(c + 4, img->cols); ++k, bits >>= 16) {
+          p[k] += sigma * table[bits & 0xffff];
+        }
+      }
+    }
+  }
+}
+}  // namespace
+
+Status DegradeStereo(const RenderOptions& options, std::uint64_t noise_seed, StereoFrame* frame) {
+  VO_RETURN_IF_ERROR(options.Validate().WithContext("RenderOptions"));
+  const double gain = FrameGain(options, noise_seed);
+  cv::Mat* views[2] = {&frame->left, &frame->right};
+  for (int k = 0; k < 2; ++k) {
+    cv::Mat& v = *views[k];
+    if (v.empty() || v.type() != CV_8UC1) {
+      return InvalidArgumentError(std::string("DegradeStereo: the ") + (k ? "right" : "left") +
+                                  " image must be a non-empty CV_8UC1 image");
+    }
+    cv::Mat f;
+    v.convertTo(f, CV_32F, gain, options.exposure);
+    BlurAndAddNoise(options, 2 * noise_seed + static_cast<std::uint64_t>(k), &f);
+    cv::Mat out;  // a new buffer: the source may share v's pixels
+    f.convertTo(out, CV_8U);  // rounds and saturates
+    v = out;
+  }
+  return OkStatus();
+}
+
 Status RenderView(const World& world, const StereoCamera& cam_in,
                   const Eigen::Isometry3d& T_world_view, const RenderOptions& options,
                   std::uint64_t noise_seed, cv::Mat* image, cv::Mat* depth) {
@@ -483,24 +529,7 @@ Status RenderView(const World& world, const StereoCamera& cam_in,
   if (ss > 1) {
     cv::resize(img, img, cv::Size(cam_in.width, cam_in.height), 0, 0, cv::INTER_AREA);
   }
-  if (options.blur_sigma > 0) {
-    cv::GaussianBlur(img, img, cv::Size(0, 0), options.blur_sigma, options.blur_sigma,
-                     cv::BORDER_REFLECT);
-  }
-  if (options.noise_sigma > 0) {
-    Rng rng(noise_seed);
-    const std::vector<float>& table = GaussianTable();
-    const float sigma = static_cast<float>(options.noise_sigma);
-    for (int r = 0; r < img.rows; ++r) {
-      float* p = img.ptr<float>(r);
-      for (int c = 0; c < img.cols; c += 4) {
-        std::uint64_t bits = rng.Next();  // four 16-bit table indices
-        for (int k = c; k < std::min(c + 4, img.cols); ++k, bits >>= 16) {
-          p[k] += sigma * table[bits & 0xffff];
-        }
-      }
-    }
-  }
+  BlurAndAddNoise(options, noise_seed, &img);
   img.convertTo(*image, CV_8U);  // rounds and saturates
   if (depth) {
     cv::Mat d = zbuf.clone();

@@ -67,8 +67,8 @@ struct Range {  // inclusive, feature coordinates at one level
   double u_lo, u_hi, v_lo, v_hi;
 };
 
-double ToLevel(double x, int level) { return (x + 0.5) / static_cast<double>(1 << level) - 0.5; }
-double FromLevel(double x, int level) { return (x + 0.5) * static_cast<double>(1 << level) - 0.5; }
+double ToLevel(double x, int level) { return Level0ToLevel(x, level); }
+double FromLevel(double x, int level) { return LevelToLevel0(x, level); }
 
 class PyramidCorrelationMatcher final : public StereoMatcher {
  public:

@@ -3,8 +3,8 @@
 // "predicted_correlation" tracker (Doc 6.5 p.20-23, p.5, p.13). See the header
 // for the algorithm; this file documents the details.
 //
-// Pixel convention between pyramid levels (frame_state.h): u_k = (u_0 + 0.5) /
-// 2^k - 0.5, so OFFSETS between two points scale exactly by s = 2^-k.
+// Pixel convention between pyramid levels (frame_state.h, Level0ToLevel):
+// u_k = u_0 / 2^k, so OFFSETS between two points scale exactly by s = 2^-k.
 //
 // Local warp (Doc 6.5 p.22). With x = a pixel's offset from the previous
 // feature position u_prev and u_ref = the correlation result in the current
@@ -104,14 +104,8 @@ using Vector10d = Eigen::Matrix<double, kNumParams, 1>;
 using Matrix10d = Eigen::Matrix<double, kNumParams, kNumParams>;
 
 // Level mapping of frame_state.h.
-inline Eigen::Vector2d ToLevel(const Eigen::Vector2d& u0, int k) {
-  const double s = std::ldexp(1.0, -k);
-  return ((u0.array() + 0.5) * s - 0.5).matrix();
-}
-inline Eigen::Vector2d FromLevel(const Eigen::Vector2d& uk, int k) {
-  const double s = std::ldexp(1.0, k);
-  return ((uk.array() + 0.5) * s - 0.5).matrix();
-}
+inline Eigen::Vector2d ToLevel(const Eigen::Vector2d& u0, int k) { return Level0ToLevel(u0, k); }
+inline Eigen::Vector2d FromLevel(const Eigen::Vector2d& uk, int k) { return LevelToLevel0(uk, k); }
 
 inline int RoundToInt(double v) { return static_cast<int>(std::lround(v)); }
 

@@ -1,6 +1,7 @@
 // Copyright (c) 2026 The vo authors. BSD-3-Clause.
 #include "vo/app/run.h"
 
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 
@@ -84,3 +85,37 @@ TEST(RunSequence, BadInputIsAnErrorBeforeAnyFrame) {
 }
 
 }  // namespace
+
+// --noise/--blur/--gain-jitter on a real data set degrade its images as they
+// are read (they used to be ignored without a word), the same on every read.
+TEST(OpenSequence, NuisancesApplyToRealImages) {
+  const char* env = std::getenv("VO_DATA_DIR");
+  const std::string dir =
+      (env ? std::string(env) : std::string(VO_SOURCE_DIR) + "/../shared/data") + "/kitti-06-000-050";
+  if (!std::filesystem::exists(dir + "/calib.txt")) GTEST_SKIP() << "needs " << dir;
+  vo::RunOptions o;
+  o.config = Preset();
+  o.kitti = dir;
+  o.last = 2;
+  auto clean = vo::OpenSequence(o);
+  ASSERT_TRUE(clean.ok()) << clean.status().message();
+  o.noise = 4.0;
+  o.blur = 3.0;
+  o.gain_jitter = 0.15;
+  auto a = vo::OpenSequence(o), b = vo::OpenSequence(o);
+  ASSERT_TRUE(a.ok() && b.ok());
+  bool warned = false;
+  for (const std::string& w : a->warnings) warned |= w.find("degraded") != std::string::npos;
+  EXPECT_TRUE(warned);
+  auto f0 = clean->read(1), f1 = a->read(1), f2 = b->read(1);
+  ASSERT_TRUE(f0.ok() && f1.ok() && f2.ok());
+  EXPECT_EQ(cv::norm(f1->left, f2->left, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(f1->right, f2->right, cv::NORM_INF), 0.0);
+  EXPECT_GT(cv::norm(f0->left, f1->left, cv::NORM_L1) / f0->left.total(), 2.0);
+  o.seed = 2;  // another draw of the noise
+  auto c = vo::OpenSequence(o);
+  ASSERT_TRUE(c.ok());
+  auto f3 = c->read(1);
+  ASSERT_TRUE(f3.ok());
+  EXPECT_GT(cv::norm(f1->left, f3->left, cv::NORM_INF), 0.0);
+}

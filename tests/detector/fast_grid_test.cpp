@@ -1,4 +1,4 @@
-// vo-test-libs: vo_core vo_detector_fast_grid vo_detector_brief
+// vo-test-libs: vo_core vo_detector_fast_grid vo_detector_blur_measure vo_detector_brief
 // Copyright (c) 2026 The vo authors. BSD-3-Clause.
 #include "vo/detector/fast_grid.h"
 

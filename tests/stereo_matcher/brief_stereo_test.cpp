@@ -1,4 +1,4 @@
-// vo-test-libs: vo_core vo_stereo_matcher_brief_stereo vo_geometry_triangulation vo_detector_fast_grid vo_detector_brief
+// vo-test-libs: vo_core vo_stereo_matcher_brief_stereo vo_geometry_triangulation vo_detector_fast_grid vo_detector_blur_measure vo_detector_brief
 // Copyright (c) 2026 The vo authors. BSD-3-Clause.
 #include "vo/stereo_matcher/brief_stereo.h"
 
@@ -122,6 +122,51 @@ TEST(BriefStereo, RecoversDepthOfTwoPlanes) {
               diag->last_stats().mean_geometric_error);
   ASSERT_GT(counted, 300);
   EXPECT_GT(good, 0.97 * counted);
+}
+
+// subpixel: a fronto-parallel plane at a fractional disparity (right =
+// left shifted by 20.3 px, bilinear on a smooth texture). FAST corners sit on
+// the pixel grid, so the descriptor disparity is off by ~0.3 px; the patch
+// refinement recovers it to a few hundredths.
+TEST(BriefStereo, SubpixelRecoversAFractionalDisparity) {
+  cv::Mat wide = WideScene(760, 520, 5);
+  cv::GaussianBlur(wide, wide, cv::Size(0, 0), 1.2);
+  const double d_true = 20.3;
+  cv::Mat l = wide(cv::Rect(60, 20, 640, 480)).clone(), r;
+  const cv::Mat shift = (cv::Mat_<double>(2, 3) << 1, 0, 60 + d_true, 0, 1, 20);
+  cv::warpAffine(wide, r, shift, cv::Size(640, 480), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP);
+  StereoInput s;
+  Detect(l, r, &s);
+  const StereoCamera cam = SynthCamera();
+  auto median_error = [&](bool subpixel, int* n, int* rejected) {
+    BriefStereoOptions o;
+    o.subpixel = subpixel;
+    auto m = Make(o);
+    std::vector<StereoFeature> out;
+    EXPECT_TRUE(m->Match(s.frame, cam, s.left, &out).ok());
+    std::vector<double> e;
+    for (const StereoFeature& f : out) {
+      e.push_back(std::abs(f.left.uv.x() - f.right.uv.x() - d_true));
+      if (subpixel) {
+        EXPECT_EQ(f.right.uv.y(), f.left.uv.y());
+      }
+    }
+    *n = static_cast<int>(out.size());
+    *rejected = m->last_stats().rejected_subpixel;
+    if (e.empty()) return 1e9;
+    std::nth_element(e.begin(), e.begin() + e.size() / 2, e.end());
+    return e[e.size() / 2];
+  };
+  int n0 = 0, n1 = 0, rej0 = 0, rej1 = 0;
+  const double e0 = median_error(false, &n0, &rej0);
+  const double e1 = median_error(true, &n1, &rej1);
+  std::printf("fractional disparity: median |error| %.3f px on the grid (%d matches), %.3f px "
+              "refined (%d matches, %d rejected)\n", e0, n0, e1, n1, rej1);
+  ASSERT_GT(n0, 200);
+  EXPECT_EQ(rej0, 0);
+  EXPECT_GT(e0, 0.2);
+  EXPECT_LT(e1, 0.05);
+  EXPECT_GT(n1, 0.9 * n0);
 }
 
 TEST(BriefStereo, RejectsMatchesOutsideTheDepthBox) {

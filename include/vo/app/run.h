@@ -65,9 +65,11 @@ struct RunOptions {
   int step = 1;          ///< every step-th frame, >= 1
   int frames = -1;       ///< synthetic frames, -1 = the scenario's default; else >= 2
   int seed = 1;          ///< synthetic world seed, >= 0
-  double noise = 0.0;        ///< synthetic pixel noise sigma, grey levels, [0, 100]
-  double blur = 0.0;         ///< synthetic blur sigma, px, [0, 50]
-  double gain_jitter = 0.0;  ///< synthetic per-frame gain change, [0, 1)
+  /// Nuisances, seeded by `seed`: rendered into a simulated world; on KITTI
+  /// or EuRoC applied to the real images as they are read (sim::DegradeStereo).
+  double noise = 0.0;        ///< pixel noise sigma, grey levels, [0, 100]
+  double blur = 0.0;         ///< blur sigma, px, [0, 50]
+  double gain_jitter = 0.0;  ///< per-frame gain change, [0, 1)
   bool imu_prior = false;    ///< EuRoC: gyro rotation prior per frame
   /// With imu_prior: the mean gyro rate of the first S seconds is the bias,
   /// 0 = none, else (0, 3600).

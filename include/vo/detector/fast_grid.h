@@ -41,14 +41,19 @@ struct FastGridOptions {
   /// Pyramid level the corners are detected and described at (not in the
   /// thesis; issue 12, blurred images). 0 = full resolution (the thesis);
   /// -1 = "auto": the finest level whose image is not oversampled, from the
-  /// left image's blur measure q = g(L+1) / g(L) (g: mean absolute first
-  /// difference at level L; ~1.3-1.6 for a sharp image, -> 2 as the blur
-  /// grows), up while q > auto_blur_ratio, at most max_level; the level
-  /// changes only after 3 frames that agree, and the right image uses the
-  /// left's. Positions are returned in level-0 pixels with their covariance
-  /// scaled by 4^L.
+  /// left image's noise-corrected blur ratio q_L = sqrt(S_{L+1} / S_L)
+  /// (S_L: mean squared first difference at level L minus the pixel noise's
+  /// share, noise estimated per frame; src/detector/blur_measure.h): ~1 for a
+  /// sharp image with or without noise, -> 2 as the blur grows; up while
+  /// q > auto_blur_ratio, at most max_level; the level changes only after 3
+  /// frames that agree, and the right image uses the left's. Positions are
+  /// returned in level-0 pixels with their covariance scaled by 4^L.
+  /// Measured on kitti-06 (docs/results.md "Session 6"): q_0 <= 1.09 sharp or
+  /// with 4 DN noise, 1.59-1.73 at 1.5 px blur, 1.74-1.93 at 3 px blur + 4 DN;
+  /// level 1 is better than level 0 at 3 px blur and worse at 1.5 px, and level
+  /// 2 worse than 1 at 3 px: hence 1.8 and max_level 1.
   int detect_level = 0;           ///< [-1, 3]
-  int max_level = 2;              ///< auto's highest level, [1, 3]
+  int max_level = 1;              ///< auto's highest level, [1, 3]
   double auto_blur_ratio = 1.8;   ///< (1, 2)
 
   template <class V>

@@ -170,6 +170,14 @@ Status RenderStereo(const World& world, const StereoCamera& camera,
                     const Eigen::Isometry3d& T_world_cam, const RenderOptions& options,
                     std::uint64_t noise_seed, StereoFrame* frame, cv::Mat* left_depth = nullptr);
 
+/// The renderer's nuisances applied to a real (or any 8-bit) stereo pair, in
+/// place, as RenderStereo applies them to a rendered one: brightness times
+/// FrameGain(options, noise_seed) (one gain for the pair) plus exposure, then
+/// Gaussian blur, then pixel noise (left from 2*noise_seed, right from
+/// 2*noise_seed+1), rounded to 8 bits. supersample and max_distance_m do not
+/// apply. Errors: invalid options, an empty or non-CV_8UC1 image.
+Status DegradeStereo(const RenderOptions& options, std::uint64_t noise_seed, StereoFrame* frame);
+
 /// Indoor room, 8 m wide (x in [-4, 4]), floor at y = +1.2, ceiling at
 /// y = -1.8, z in [-5, 6], with boxes at 2.5-5 m, for the Johansson scenarios
 /// (camera near the origin).

@@ -42,6 +42,19 @@ struct BriefStereoOptions {
   double pixel_sigma = 0.5;        ///< px, feature position standard deviation, > 0
   std::string covariance = "jacobian";  ///< "jacobian" | "expected_error"
   int correction_iterations = 10;  ///< Kanatani iterations cap, [1, 100]
+  /// Sub-pixel disparity (not in the thesis; an improvement, off by default):
+  /// FAST corners sit on the pixel grid of their detection level, so a
+  /// descriptor match knows the disparity to +-1 px at level 0 and +-2 px at
+  /// level 1 (fast_grid detect_level). With subpixel on, the right position is
+  /// re-measured against the left by zero-mean SSD of a subpixel_window^2
+  /// patch at the left's row, over integer shifts of +-subpixel_search px
+  /// around the matched right corner, plus a parabola through the minimum and
+  /// its two neighbours; a minimum on the edge of the search is rejected
+  /// (rejected_subpixel: the descriptor and the patch disagree). The refined
+  /// right position (u_r', v_l) is the output's measured right position.
+  bool subpixel = false;
+  int subpixel_window = 11;        ///< px, odd, [3, 41]
+  int subpixel_search = 3;         ///< px, [1, 16]
 
   template <class V>
   void ForEachField(V& v) {
@@ -55,6 +68,9 @@ struct BriefStereoOptions {
     v("pixel_sigma", pixel_sigma);
     v("covariance", covariance);
     v("correction_iterations", correction_iterations);
+    v("subpixel", subpixel);
+    v("subpixel_window", subpixel_window);
+    v("subpixel_search", subpixel_search);
   }
   Status Validate() const {
     VO_VALIDATE(max_dy >= 0.0 && max_dy <= 200.0, "max_dy", max_dy);
@@ -68,6 +84,10 @@ struct BriefStereoOptions {
                 covariance);
     VO_VALIDATE(correction_iterations >= 1 && correction_iterations <= 100,
                 "correction_iterations", correction_iterations);
+    VO_VALIDATE(subpixel_window >= 3 && subpixel_window <= 41 && subpixel_window % 2 == 1,
+                "subpixel_window", subpixel_window);
+    VO_VALIDATE(subpixel_search >= 1 && subpixel_search <= 16, "subpixel_search",
+                subpixel_search);
     return OkStatus();
   }
 };
@@ -81,6 +101,7 @@ struct BriefStereoStats {
   int rejected_left_right = 0;
   int rejected_epipolar = 0;
   int rejected_triangulation = 0;  ///< correction failed, point at infinity or Z <= 0
+  int rejected_subpixel = 0;     ///< subpixel: the patch minimum on the search's edge
   int accepted = 0;
   double mean_abs_dy = 0.0;      ///< px, mean |v_l - v_r| of accepted (measured)
   double mean_geometric_error = 0.0;  ///< m, mean eq. 4.2 error of accepted
