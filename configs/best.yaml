@@ -41,13 +41,18 @@ stereo_matcher:
   # Johansson 3.6-3.8 (box + ratio + left-right + calibrated-F check, Kanatani
   # correction, DLT). max_depth 100 m as in johansson.yaml.
   name: brief_stereo
-  options: { max_dy: 15, min_depth: 1.0, max_depth: 100.0, epipolar_threshold: 2.0 }
+  # subpixel auto: when the corners come from pyramid level 1 (blur), the right
+  # position is re-measured by a 15x15 patch (issue 12; sharp images: the
+  # thesis, byte for byte).
+  options: { max_dy: 15, min_depth: 1.0, max_depth: 100.0, epipolar_threshold: 2.0, subpixel: auto }
 tracker:
   # Johansson 3.6 four-image BRIEF matching; box centred on the constant-velocity
   # prediction (use_prediction default); the box grows to 1 sigma of the
   # predicted pixel when that exceeds 50 px (issue 12 acquisition).
   name: brief_temporal
-  options: { box_sigma_multiplier: 1.0 }
+  # refine auto: on blurred frames (level-1 corners) each match's current
+  # position is re-measured from the previous feature's 15x15 patch.
+  options: { box_sigma_multiplier: 1.0, refine: auto }
 outlier_rejectors:
   # Johansson 3.7.2 RANSAC-F over the four image pairs, then JPL rigidity test #1
   # (Doc 6.5 p.24) on the 3-D points (F cannot see mismatches along epipolar lines).

@@ -24,12 +24,15 @@ detector:
   options: { grid_rows: 4, grid_cols: 8, target_per_cell: 25, descriptor: brief, detect_level: -1 }
 stereo_matcher:
   name: brief_stereo
-  options: { max_dy: 15, min_depth: 1.0, max_depth: 100.0, epipolar_threshold: 2.0 }
+  # subpixel auto (not in the thesis; issue 12): only when the corners come from
+  # pyramid level 1 (blur); sharp images: the thesis, byte for byte.
+  options: { max_dy: 15, min_depth: 1.0, max_depth: 100.0, epipolar_threshold: 2.0, subpixel: auto }
 tracker:
   # The box grows with the prediction's uncertainty (issue 12, not in the
   # thesis): at least the thesis' 50 px, 1 sigma of the predicted pixel.
   name: brief_temporal
-  options: { box_sigma_multiplier: 1.0 }
+  # refine auto (issue 12): the same, for the temporal matches.
+  options: { box_sigma_multiplier: 1.0, refine: auto }
 outlier_rejectors:
   - { name: ransac_f }
 motion_solvers:

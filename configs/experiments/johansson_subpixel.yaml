@@ -16,7 +16,7 @@ detector:
   options: { grid_rows: 4, grid_cols: 8, target_per_cell: 25, descriptor: brief, detect_level: -1 }
 stereo_matcher:
   name: brief_stereo
-  options: { max_dy: 15, min_depth: 1.0, max_depth: 100.0, epipolar_threshold: 2.0, subpixel: true }
+  options: { max_dy: 15, min_depth: 1.0, max_depth: 100.0, epipolar_threshold: 2.0, subpixel: patch, subpixel_window: 11, subpixel_search: 3 }
 tracker:
   # The box grows with the prediction's uncertainty (issue 12, not in the
   # thesis): at least the thesis' 50 px, 1 sigma of the predicted pixel.

@@ -43,9 +43,17 @@ struct TrackingOutput {
   /// left -1; the pipeline fills it). kMatchStereoFeatures: matches only.
   std::vector<TemporalMatch> matches;
   std::vector<Feature2D> curr_left;
+  /// kMatchStereoFeatures, optional (empty: none): per match, a sub-pixel
+  /// correction (px, |.| <= 16) of the current stereo feature's position that
+  /// the tracker measured, e.g. by re-finding the previous feature's patch in
+  /// the current image (brief_temporal `refine: patch`). The pipeline adds it
+  /// to both current observations of the match (left and right, the disparity
+  /// kept) and moves the current point sideways with it, for this motion only.
+  std::vector<Eigen::Vector2d> curr_offset;
   void clear() {
     matches.clear();
     curr_left.clear();
+    curr_offset.clear();
   }
 };
 

@@ -48,9 +48,14 @@ struct Feature2D {
 struct FeatureSet {
   std::vector<Feature2D> features;
   cv::Mat descriptors;  ///< empty, or features.size() rows (e.g. CV_8U x 32)
+  /// Pyramid level the features were detected (and described) at; positions
+  /// are level-0 pixels either way, but only on the grid of this level (e.g.
+  /// fast_grid detect_level under blur). 0 for the thesis detectors.
+  int level = 0;
   void clear() {
     features.clear();
     descriptors.release();
+    level = 0;
   }
   std::size_t size() const { return features.size(); }
 };

@@ -82,6 +82,17 @@ Status Tracker::Track(const TrackingInput& input, TrackingOutput* out) {
       return InternalError("Tracker '" + name() + "': match refers to a missing feature");
     }
   }
+  if (!out->curr_offset.empty()) {
+    if (mode() != TrackerMode::kMatchStereoFeatures || out->curr_offset.size() != out->matches.size()) {
+      return InternalError("Tracker '" + name() +
+                           "': curr_offset needs kMatchStereoFeatures and one entry per match");
+    }
+    for (const Eigen::Vector2d& o : out->curr_offset) {
+      if (!o.allFinite() || o.cwiseAbs().maxCoeff() > 16.0) {
+        return InternalError("Tracker '" + name() + "': curr_offset entry not finite or beyond 16 px");
+      }
+    }
+  }
   return OkStatus();
 }
 

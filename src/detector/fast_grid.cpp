@@ -228,6 +228,7 @@ class FastGridDetectorImpl final : public FastGridDetector {
     if (brief_) {
       VO_RETURN_IF_ERROR(brief_->Compute(image, &out->features, &out->descriptors));
     }
+    out->level = L;
     if (L > 0) {
       const double up = std::ldexp(1.0, L);
       for (Feature2D& f : out->features) {

@@ -98,6 +98,7 @@ Status HeadFrontEnd::DetectAndMatch(const std::vector<Feature2D>& retained,
     curr.stereo.push_back(s);
   }
   for (const Feature2D& f : fresh.features) curr.left_features.features.push_back(f);
+  curr.left_features.level = std::max(curr.left_features.level, fresh.level);
   if (keep_descriptors) {
     curr.left_features.descriptors = fresh.descriptors;
   } else {
@@ -183,17 +184,32 @@ void HeadFrontEnd::RematchTracked(const TrackingOutput& tout, const PipelineOpti
   }
 }
 
+namespace {
+// TrackingOutput::curr_offset: both observations move by `o` (the disparity,
+// hence the depth, kept) and the point sideways with them (rectified pinhole).
+void ShiftObservation(const Eigen::Vector2d& o, const StereoCamera& camera, StereoFeature* q) {
+  q->left.uv += o;
+  q->right.uv += o;
+  const double z = q->p_cam.z();
+  q->p_cam.x() += o.x() * z / camera.fx;
+  q->p_cam.y() += o.y() * z / camera.fy;
+}
+}  // namespace
+
 void HeadFrontEnd::KeepMatches(const TrackingOutput& tout, const PipelineOptions& options,
                                TrackAttempt* out) {
   Correspondences& c = out->c;
-  for (const TemporalMatch& m : tout.matches) {
+  for (std::size_t i = 0; i < tout.matches.size(); ++i) {
+    const TemporalMatch& m = tout.matches[i];
     if (m.curr < 0 || m.curr >= static_cast<int>(curr.stereo.size())) continue;
     if (m.prev < 0 || m.prev >= static_cast<int>(prev.stereo.size())) continue;
     const StereoFeature& p = prev.stereo[static_cast<std::size_t>(m.prev)];
     if (options.max_track_age > 0 && p.left.age + 1 > options.max_track_age) continue;
     c.matches.push_back(m);
     c.P.push_back(p);
-    c.Q.push_back(curr.stereo[static_cast<std::size_t>(m.curr)]);
+    StereoFeature q = curr.stereo[static_cast<std::size_t>(m.curr)];
+    if (i < tout.curr_offset.size()) ShiftObservation(tout.curr_offset[i], camera, &q);
+    c.Q.push_back(q);
   }
 }
 
@@ -234,7 +250,11 @@ Status HeadFrontEnd::Commit(TrackAttempt* attempt, std::vector<StageSummary>* su
       q.left.age = p.left.age + 1;
     }
     for (std::size_t k = 0; k < corr_.matches.size(); ++k) {
-      corr_.Q[k] = curr.stereo[static_cast<std::size_t>(corr_.matches[k].curr)];
+      // Q keeps the tracker's offset (KeepMatches); only the identity is new.
+      const StereoFeature& q = curr.stereo[static_cast<std::size_t>(corr_.matches[k].curr)];
+      corr_.Q[k].track_id = q.track_id;
+      corr_.Q[k].left.track_id = q.left.track_id;
+      corr_.Q[k].left.age = q.left.age;
     }
   }
   return OkStatus();

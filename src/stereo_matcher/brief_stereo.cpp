@@ -10,8 +10,7 @@
 #include <cmath>
 #include <numeric>
 
-#include <opencv2/imgproc.hpp>
-
+#include "correlation/patch_refine.h"
 #include "vo/descriptor/brief.h"
 #include "vo/geometry/triangulation.h"
 
@@ -63,50 +62,6 @@ struct Best {
     }
   }
 };
-
-// BriefStereoOptions::subpixel: the right image's u at which the zero-mean
-// SSD between a w x w patch of `left` centred on `l` and the same-size patch
-// of `right` centred on (u, l.y) is least, searched over u = r.x + k for
-// integer k in [-search, search] and refined by a parabola through the
-// minimum and its neighbours. False when the minimum is at k = +-search
-// (or the costs are flat): the caller rejects the match.
-bool RefineRightU(const cv::Mat& left, const cv::Mat& right, const Eigen::Vector2d& l,
-                  const Eigen::Vector2d& r, int w, int search, double* u) {
-  cv::Mat lp, strip;
-  cv::getRectSubPix(left, cv::Size(w, w), cv::Point2f(static_cast<float>(l.x()), static_cast<float>(l.y())),
-                    lp, CV_32F);
-  cv::getRectSubPix(right, cv::Size(w + 2 * search, w),
-                    cv::Point2f(static_cast<float>(r.x()), static_cast<float>(l.y())), strip, CV_32F);
-  const double n = static_cast<double>(w) * w;
-  const double mean_l = cv::sum(lp)[0] / n;
-  std::vector<double> cost(static_cast<std::size_t>(2 * search + 1));
-  for (int k = 0; k <= 2 * search; ++k) {
-    double sum_r = 0.0;
-    for (int y = 0; y < w; ++y) {
-      const float* rr = strip.ptr<float>(y) + k;
-      for (int x = 0; x < w; ++x) sum_r += rr[x];
-    }
-    const double dm = sum_r / n - mean_l;
-    double c = 0.0;
-    for (int y = 0; y < w; ++y) {
-      const float* lr = lp.ptr<float>(y);
-      const float* rr = strip.ptr<float>(y) + k;
-      for (int x = 0; x < w; ++x) {
-        const double e = (rr[x] - lr[x]) - dm;
-        c += e * e;
-      }
-    }
-    cost[static_cast<std::size_t>(k)] = c;
-  }
-  const int best = static_cast<int>(std::min_element(cost.begin(), cost.end()) - cost.begin());
-  if (best == 0 || best == 2 * search) return false;
-  const double cm = cost[best - 1], c0 = cost[best], cp = cost[best + 1];
-  const double curv = cm - 2.0 * c0 + cp;
-  if (!(curv > 0.0)) return false;
-  const double delta = std::clamp(0.5 * (cm - cp) / curv, -0.5, 0.5);
-  *u = r.x() + (best - search) + delta;
-  return std::isfinite(*u);
-}
 
 class BriefStereoMatcherImpl final : public BriefStereoMatcher {
  public:
@@ -165,6 +120,8 @@ class BriefStereoMatcherImpl final : public BriefStereoMatcher {
       return best_left_memo[j] = b.index;
     };
 
+    const bool subpixel =
+        options_.subpixel == "patch" || (options_.subpixel == "auto" && left.level > 0);
     const Eigen::Matrix3d F = camera.FundamentalLeftRight();
     const Eigen::Matrix<double, 3, 4> Pl = camera.ProjectionLeft(), Pr = camera.ProjectionRight();
     OptimalCorrectionOptions copt;
@@ -192,14 +149,15 @@ class BriefStereoMatcherImpl final : public BriefStereoMatcher {
       }
       const Feature2D& fl = left.features[i];
       Feature2D fr = right.features[b.index];
-      if (options_.subpixel) {
-        double u = 0.0;
-        if (!RefineRightU(frame.left(), frame.right(), fl.uv, fr.uv, options_.subpixel_window,
-                          options_.subpixel_search, &u)) {
+      if (subpixel) {
+        // Along the left's row (rectified): the right position of the left's patch.
+        Eigen::Vector2d r;
+        if (!RefineByPatchSsd(frame.left(), fl.uv, frame.right(), Eigen::Vector2d(fr.uv.x(), fl.uv.y()),
+                              options_.subpixel_window, options_.subpixel_search, 0, &r)) {
           ++stats_.rejected_subpixel;
           continue;
         }
-        fr.uv = Eigen::Vector2d(u, fl.uv.y());
+        fr.uv = r;
       }
       // Epipolar verification (3.7.2): x_r^T F_l/r x_l ~ 0, as a distance in px.
       if (!(EpipolarDistance(F, fl.uv, fr.uv) <= options_.epipolar_threshold)) {

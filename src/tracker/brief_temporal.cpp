@@ -9,6 +9,7 @@
 #include <limits>
 #include <vector>
 
+#include "correlation/patch_refine.h"
 #include "vo/descriptor/brief.h"
 #include "vo/geometry/prediction.h"
 
@@ -49,7 +50,8 @@ Status CheckFrame(const FrameState& f, bool need_right, const char* what) {
 
 class BriefTemporalTracker final : public Tracker {
  public:
-  explicit BriefTemporalTracker(const BriefTemporalOptions& o) : options_(o) {}
+  explicit BriefTemporalTracker(const BriefTemporalOptions& o)
+      : options_(o) {}
   std::string name() const override { return "brief_temporal"; }
   void WriteOptions(cv::FileStorage* fs) const override { vo::WriteOptions(options_, fs); }
   TrackerMode mode() const override { return TrackerMode::kMatchStereoFeatures; }
@@ -88,6 +90,9 @@ class BriefTemporalTracker final : public Tracker {
         }
       }
     }
+    const bool refine = options_.refine == "patch" ||
+                        (options_.refine == "auto" &&
+                         (prev.left_features.level > 0 || curr.left_features.level > 0));
     constexpr int kNone = std::numeric_limits<int>::max();
     std::vector<int> best_j(np, -1), best_cost(np, kNone), second_cost(np, kNone);
     std::vector<int> best_i_for_j(nc, -1), best_cost_for_j(nc, kNone);
@@ -134,12 +139,30 @@ class BriefTemporalTracker final : public Tracker {
         continue;
       }
       if (options_.mutual && best_i_for_j[j] != i) continue;
+      Eigen::Vector2d offset = Eigen::Vector2d::Zero();
+      if (refine && !Refine(prev, curr, i, j, &offset)) continue;
       TemporalMatch m;
       m.prev = i;
       m.curr = j;
       out->matches.push_back(m);
+      if (refine) out->curr_offset.push_back(offset);
     }
     return OkStatus();
+  }
+
+  // refine "patch" (header): where the previous feature i's left patch lies
+  // in the current left image near match j's corner, as an offset from it.
+  bool Refine(const FrameState& prev, const FrameState& curr, int i, int j,
+              Eigen::Vector2d* offset) const {
+    const Eigen::Vector2d& guess = curr.stereo[static_cast<std::size_t>(j)].left.uv;
+    Eigen::Vector2d found;
+    if (!RefineByPatchSsd(prev.left(), prev.stereo[static_cast<std::size_t>(i)].left.uv,
+                          curr.left(), guess, options_.refine_window, options_.refine_search,
+                          options_.refine_search, &found)) {
+      return false;
+    }
+    *offset = found - guess;
+    return true;
   }
 
   // Half box per axis from a predicted pixel covariance (header).

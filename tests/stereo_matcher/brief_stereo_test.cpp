@@ -1,4 +1,4 @@
-// vo-test-libs: vo_core vo_stereo_matcher_brief_stereo vo_geometry_triangulation vo_detector_fast_grid vo_detector_blur_measure vo_detector_brief
+// vo-test-libs: vo_core vo_stereo_matcher_brief_stereo vo_geometry_triangulation vo_detector_fast_grid vo_detector_blur_measure vo_detector_brief vo_correlation
 // Copyright (c) 2026 The vo authors. BSD-3-Clause.
 #include "vo/stereo_matcher/brief_stereo.h"
 
@@ -14,24 +14,14 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "support/texture.h"
 #include "vo/detector/fast_grid.h"
 
 namespace vo {
 namespace {
 
 cv::Mat WideScene(int w, int h, unsigned seed) {
-  cv::Mat img(h, w, CV_8UC1, cv::Scalar(110));
-  std::mt19937 rng(seed);
-  auto uni = [&](int lo, int hi) { return lo + static_cast<int>(rng() % (hi - lo + 1)); };
-  for (int i = 0; i < w * h / 250; ++i) {
-    const cv::Point p(uni(0, w - 1), uni(0, h - 1));
-    const cv::Scalar g(uni(0, 255));
-    if (i % 2) {
-      cv::rectangle(img, cv::Rect(p.x, p.y, uni(3, 20), uni(3, 20)), g, cv::FILLED);
-    } else {
-      cv::circle(img, p, uni(2, 9), g, cv::FILLED, cv::LINE_AA);
-    }
-  }
+  cv::Mat img = testing::RandomShapes(w, h, seed);
   cv::GaussianBlur(img, img, cv::Size(3, 3), 0.7);
   return img;
 }
@@ -140,7 +130,7 @@ TEST(BriefStereo, SubpixelRecoversAFractionalDisparity) {
   const StereoCamera cam = SynthCamera();
   auto median_error = [&](bool subpixel, int* n, int* rejected) {
     BriefStereoOptions o;
-    o.subpixel = subpixel;
+    o.subpixel = subpixel ? "patch" : "none";
     auto m = Make(o);
     std::vector<StereoFeature> out;
     EXPECT_TRUE(m->Match(s.frame, cam, s.left, &out).ok());

@@ -1,4 +1,4 @@
-// vo-test-libs: vo_core vo_tracker_brief_temporal vo_outlier_rejector_ransac_f vo_stereo_matcher_brief_stereo vo_geometry_triangulation vo_detector_fast_grid vo_detector_blur_measure vo_detector_brief
+// vo-test-libs: vo_core vo_tracker_brief_temporal vo_outlier_rejector_ransac_f vo_stereo_matcher_brief_stereo vo_geometry_triangulation vo_detector_fast_grid vo_detector_blur_measure vo_detector_brief vo_correlation
 // Copyright (c) 2026 The vo authors. BSD-3-Clause.
 #include "vo/tracker/brief_temporal.h"
 
@@ -13,7 +13,9 @@
 #include <gtest/gtest.h>
 
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
+#include "support/texture.h"
 #include "vo/descriptor/brief.h"
 #include "vo/detector/fast_grid.h"
 #include "vo/outlier_rejector/ransac_f.h"
@@ -332,6 +334,138 @@ TEST(BriefTemporal, KittiFrames0To1WithRansacF) {
     // Mismatches ALONG epipolar lines cannot be seen by any F test; the GT
     // check also suffers from the depth error of far points. Measured: ~90%.
     EXPECT_GT(static_cast<double>(good_inliers) / inliers, 0.85);
+  }
+}
+
+}  // namespace
+}  // namespace vo
+
+namespace vo {
+namespace {
+
+// A smooth random texture, for the patch refinement tests.
+cv::Mat Texture(int w, int h, unsigned seed) {
+  cv::Mat img = testing::RandomShapes(w, h, seed);
+  cv::GaussianBlur(img, img, cv::Size(0, 0), 1.2);
+  return img;
+}
+
+// View of `wide` shifted by (dx, dy) px (bilinear), 640 x 480.
+cv::Mat View(const cv::Mat& wide, double dx, double dy) {
+  cv::Mat out;
+  const cv::Mat m = (cv::Mat_<double>(2, 3) << 1, 0, 60 + dx, 0, 1, 20 + dy);
+  cv::warpAffine(wide, out, m, cv::Size(640, 480), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP);
+  return out;
+}
+
+// One frame of a fronto-parallel plane at disparity 20 px, the view moved by (dx, dy).
+void PlaneFrame(const cv::Mat& wide, double dx, double dy, FrameState* f) {
+  auto det = MakeFastGridDetector();
+  auto sm = MakeBriefStereoMatcher();
+  ASSERT_TRUE(det.ok() && sm.ok());
+  const cv::Mat l = View(wide, dx, dy), r = View(wide, dx + 20.0, dy);
+  f->left_pyramid = {l};
+  f->right_pyramid = {r};
+  for (int i = 0; i < 4; ++i) {
+    ASSERT_TRUE((*det)->Detect({l}, ImageSide::kLeft, {}, &f->left_features).ok());
+    ASSERT_TRUE((*det)->Detect({r}, ImageSide::kRight, {}, &f->right_features).ok());
+  }
+  ASSERT_TRUE((*sm)->Match(*f, Cam(), f->left_features, &f->stereo).ok());
+}
+
+// refine "patch": the image moves by a fractional (3.4, -1.3) px between the
+// frames; the FAST corners of both frames sit on the pixel grid, so the raw
+// matched displacement is off by ~0.3-0.5 px, the refined one by hundredths.
+TEST(BriefTemporal, PatchRefinementRecoversAFractionalImageMotion) {
+  const cv::Mat wide = Texture(760, 520, 9);
+  const Eigen::Vector2d shift(-3.4, 1.3);  // the view moves by +(3.4, -1.3): content by -that
+  FrameState prev, curr;
+  PlaneFrame(wide, 0.0, 0.0, &prev);
+  PlaneFrame(wide, 3.4, -1.3, &curr);
+  const StereoCamera cam = Cam();
+  auto median_error = [&](const std::string& refine, int level, std::size_t* n, std::size_t* offsets) {
+    BriefTemporalOptions o;
+    o.refine = refine;
+    auto tr = Make(o);
+    curr.left_features.level = level;
+    TrackingInput in;
+    in.prev = &prev;
+    in.curr = &curr;
+    in.camera = &cam;
+    TrackingOutput out;
+    EXPECT_TRUE(tr->Track(in, &out).ok());
+    *n = out.matches.size();
+    *offsets = out.curr_offset.size();
+    std::vector<double> e;
+    for (std::size_t k = 0; k < out.matches.size(); ++k) {
+      Eigen::Vector2d c = curr.stereo[out.matches[k].curr].left.uv;
+      if (k < out.curr_offset.size()) c += out.curr_offset[k];
+      e.push_back((c - prev.stereo[out.matches[k].prev].left.uv - shift).norm());
+    }
+    curr.left_features.level = 0;
+    if (e.empty()) return 1e9;
+    std::nth_element(e.begin(), e.begin() + e.size() / 2, e.end());
+    return e[e.size() / 2];
+  };
+  std::size_t n_none = 0, n_patch = 0, n_auto0 = 0, n_auto1 = 0, o_none = 0, o_patch = 0,
+              o_auto0 = 0, o_auto1 = 0;
+  const double e_none = median_error("none", 0, &n_none, &o_none);
+  const double e_patch = median_error("patch", 0, &n_patch, &o_patch);
+  const double e_auto0 = median_error("auto", 0, &n_auto0, &o_auto0);
+  const double e_auto1 = median_error("auto", 1, &n_auto1, &o_auto1);
+  std::printf("fractional image motion: median error %.3f px as matched (%zu), %.3f px refined (%zu)\n",
+              e_none, n_none, e_patch, n_patch);
+  ASSERT_GT(n_none, 200u);
+  EXPECT_EQ(o_none, 0u);
+  EXPECT_GT(e_none, 0.25);
+  EXPECT_EQ(o_patch, n_patch);
+  EXPECT_LT(e_patch, 0.1);  // both views resampled bilinearly: not exact
+  EXPECT_GT(n_patch, 0.9 * n_none);
+  // auto: the thesis on level-0 features, the refinement on coarser ones.
+  EXPECT_EQ(o_auto0, 0u);
+  EXPECT_EQ(e_auto0, e_none);
+  EXPECT_EQ(o_auto1, n_auto1);
+  EXPECT_EQ(e_auto1, e_patch);
+}
+
+// The stage entry point refuses offsets that do not fit the matches.
+class BadOffsetTracker final : public Tracker {
+ public:
+  explicit BadOffsetTracker(int mode) : mode_(mode) {}
+  std::string name() const override { return "bad_offset"; }
+  void WriteOptions(cv::FileStorage*) const override {}
+  TrackerMode mode() const override { return TrackerMode::kMatchStereoFeatures; }
+
+ private:
+  Status DoTrack(const TrackingInput& in, TrackingOutput* out) override {
+    out->matches.push_back({0, 0});
+    if (mode_ == 0) out->curr_offset.assign(2, Eigen::Vector2d::Zero());  // wrong size
+    if (mode_ == 1) out->curr_offset.assign(1, Eigen::Vector2d(40.0, 0.0));  // too far
+    if (mode_ == 2) out->curr_offset.assign(1, Eigen::Vector2d(0.3, -0.2));  // fine
+    return OkStatus();
+  }
+  int mode_;
+};
+
+TEST(BriefTemporal, TrackerOffsetsAreChecked) {
+  const cv::Mat wide = Texture(760, 520, 4);
+  FrameState prev, curr;
+  PlaneFrame(wide, 0.0, 0.0, &prev);
+  PlaneFrame(wide, 1.0, 0.0, &curr);
+  ASSERT_FALSE(prev.stereo.empty());
+  const StereoCamera cam = Cam();
+  for (int mode = 0; mode < 3; ++mode) {
+    BadOffsetTracker t(mode);
+    TrackingInput in;
+    in.prev = &prev;
+    in.curr = &curr;
+    in.camera = &cam;
+    TrackingOutput out;
+    const Status s = t.Track(in, &out);
+    EXPECT_EQ(s.ok(), mode == 2) << mode << ": " << s.message();
+    if (!s.ok()) {
+      EXPECT_NE(s.message().find("curr_offset"), std::string::npos) << s.message();
+    }
   }
 }
 

@@ -42,19 +42,22 @@ struct BriefStereoOptions {
   double pixel_sigma = 0.5;        ///< px, feature position standard deviation, > 0
   std::string covariance = "jacobian";  ///< "jacobian" | "expected_error"
   int correction_iterations = 10;  ///< Kanatani iterations cap, [1, 100]
-  /// Sub-pixel disparity (not in the thesis; an improvement, off by default):
-  /// FAST corners sit on the pixel grid of their detection level, so a
-  /// descriptor match knows the disparity to +-1 px at level 0 and +-2 px at
-  /// level 1 (fast_grid detect_level). With subpixel on, the right position is
-  /// re-measured against the left by zero-mean SSD of a subpixel_window^2
-  /// patch at the left's row, over integer shifts of +-subpixel_search px
-  /// around the matched right corner, plus a parabola through the minimum and
-  /// its two neighbours; a minimum on the edge of the search is rejected
-  /// (rejected_subpixel: the descriptor and the patch disagree). The refined
-  /// right position (u_r', v_l) is the output's measured right position.
-  bool subpixel = false;
-  int subpixel_window = 11;        ///< px, odd, [3, 41]
-  int subpixel_search = 3;         ///< px, [1, 16]
+  /// Sub-pixel disparity (not in the thesis; an improvement): FAST corners
+  /// sit on the pixel grid of their detection level, so a descriptor match
+  /// knows the disparity to +-1 px at level 0 and +-2 px at level 1
+  /// (fast_grid detect_level). "patch": the right position is re-measured
+  /// against the left by zero-mean SSD of a subpixel_window^2 patch at the
+  /// left's row, over integer shifts of +-subpixel_search px around the
+  /// matched right corner, plus a parabola through the minimum and its two
+  /// neighbours (src/correlation/patch_refine.h); a minimum on the edge of the
+  /// search is rejected (rejected_subpixel: the descriptor and the patch
+  /// disagree). The refined right position (u_r', v_l) is the output's
+  /// measured right position. "auto": "patch" when the left features were
+  /// detected above level 0 (FeatureSet::level, i.e. a blurred image), else
+  /// "none" (the thesis). Measured in docs/results.md "Session 6".
+  std::string subpixel = "none";
+  int subpixel_window = 15;        ///< px, odd, [3, 41]
+  int subpixel_search = 5;         ///< px, [1, 16]
 
   template <class V>
   void ForEachField(V& v) {
@@ -84,6 +87,8 @@ struct BriefStereoOptions {
                 covariance);
     VO_VALIDATE(correction_iterations >= 1 && correction_iterations <= 100,
                 "correction_iterations", correction_iterations);
+    VO_VALIDATE(subpixel == "none" || subpixel == "patch" || subpixel == "auto", "subpixel",
+                subpixel);
     VO_VALIDATE(subpixel_window >= 3 && subpixel_window <= 41 && subpixel_window % 2 == 1,
                 "subpixel_window", subpixel_window);
     VO_VALIDATE(subpixel_search >= 1 && subpixel_search <= 16, "subpixel_search",

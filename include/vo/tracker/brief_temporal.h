@@ -37,6 +37,19 @@ struct BriefTemporalOptions {
   /// 0 = the thesis' fixed box. >= 0.
   double box_sigma_multiplier = 0.0;
   double max_box_half = 150.0;     ///< px, >= max_displacement
+  /// Sub-pixel re-measurement of each match (not in the thesis; issue 12,
+  /// blurred images): "none" (the thesis: the current FAST corner as found)
+  /// or "patch": the previous left feature's refine_window^2 patch is found
+  /// again in the current left image by zero-mean SSD over +-refine_search px
+  /// around the matched corner plus a parabola per axis
+  /// (src/correlation/patch_refine.h); the correction goes out as
+  /// TrackingOutput::curr_offset, and a match whose minimum lies on the edge
+  /// of the search is dropped (the descriptor and the patch disagree).
+  /// "auto": "patch" when either frame's left features were detected above
+  /// level 0 (FeatureSet::level: a blurred image), else "none".
+  std::string refine = "none";
+  int refine_window = 15;          ///< px, odd, [3, 41]
+  int refine_search = 5;           ///< px, [1, 16]
 
   template <class V>
   void ForEachField(V& v) {
@@ -48,6 +61,9 @@ struct BriefTemporalOptions {
     v("use_prediction", use_prediction);
     v("box_sigma_multiplier", box_sigma_multiplier);
     v("max_box_half", max_box_half);
+    v("refine", refine);
+    v("refine_window", refine_window);
+    v("refine_search", refine_search);
   }
   Status Validate() const {
     VO_VALIDATE(max_displacement > 0.0, "max_displacement", max_displacement);
@@ -57,6 +73,10 @@ struct BriefTemporalOptions {
                 "box_sigma_multiplier", box_sigma_multiplier);
     VO_VALIDATE(max_box_half >= max_displacement && max_box_half <= 4096.0, "max_box_half",
                 max_box_half);
+    VO_VALIDATE(refine == "none" || refine == "patch" || refine == "auto", "refine", refine);
+    VO_VALIDATE(refine_window >= 3 && refine_window <= 41 && refine_window % 2 == 1,
+                "refine_window", refine_window);
+    VO_VALIDATE(refine_search >= 1 && refine_search <= 16, "refine_search", refine_search);
     return OkStatus();
   }
 };
