@@ -116,8 +116,16 @@ class FastGridDetectorImpl final : public FastGridDetector {
     if (top <= 0) return 0;
     const std::vector<cv::Mat> used(pyramid.begin(), pyramid.begin() + top + 1);
     const std::vector<double> q = BlurRatios(used);
+    // Hysteresis: a level is entered when q exceeds auto_blur_ratio and kept
+    // while q exceeds auto_blur_ratio_down, so a sequence whose blur sits near
+    // the threshold does not switch back and forth (descriptors of two levels
+    // do not match each other).
     int level = 0;
-    while (level < top && q[static_cast<std::size_t>(level)] > options_.auto_blur_ratio) ++level;
+    while (level < top) {
+      const double enter = level < level_ ? options_.auto_blur_ratio_down : options_.auto_blur_ratio;
+      if (!(q[static_cast<std::size_t>(level)] > enter)) break;
+      ++level;
+    }
     return level;
   }
 

@@ -122,3 +122,48 @@ TEST(BlurMeasure, KittiFrameRatiosAndAutoLevel) {
 }  // namespace
 }  // namespace internal
 }  // namespace vo
+
+namespace vo {
+namespace internal {
+namespace {
+
+// Hysteresis of detect_level auto: a 3 px blurred + noisy frame sequence whose
+// q_0 dips to ~1.75 now and then stays at level 1 once there; it enters level
+// 1 only above auto_blur_ratio.
+TEST(BlurMeasure, AutoLevelKeepsItsLevelThroughDips) {
+  const std::string path = DataDir() + "/kitti-06-000-050/image_0/000003.png";
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "needs " << path;
+  const cv::Mat img = cv::imread(path, cv::IMREAD_GRAYSCALE);
+  ASSERT_FALSE(img.empty());
+  FastGridOptions o;
+  o.detect_level = -1;
+  auto det = MakeFastGridDetector(o);
+  ASSERT_TRUE(det.ok());
+  const cv::Mat blurred = Degrade(img, 3.0, 4.0, 5);   // q_0 > 1.8
+  const cv::Mat dip = Degrade(img, 2.0, 4.0, 6);       // between down and up
+  const double q_dip = BlurRatios(Pyramid(dip, 2))[0];
+  ASSERT_GT(q_dip, o.auto_blur_ratio_down) << "pick another blur for the dip";
+  ASSERT_LT(q_dip, o.auto_blur_ratio) << "pick another blur for the dip";
+  FeatureSet fs;
+  // From level 0 the dip does not enter level 1 ...
+  for (int i = 0; i < 4; ++i) {
+    ASSERT_TRUE((*det)->Detect(Pyramid(dip, 2), ImageSide::kLeft, {}, &fs).ok());
+    EXPECT_EQ((*det)->detect_level(), 0);
+  }
+  // ... three blurred frames do, and then the dips keep it there.
+  for (int i = 0; i < 3; ++i) ASSERT_TRUE((*det)->Detect(Pyramid(blurred, 2), ImageSide::kLeft, {}, &fs).ok());
+  EXPECT_EQ((*det)->detect_level(), 1);
+  EXPECT_EQ(fs.level, 1);
+  for (int i = 0; i < 5; ++i) {
+    ASSERT_TRUE((*det)->Detect(Pyramid(dip, 2), ImageSide::kLeft, {}, &fs).ok());
+    EXPECT_EQ((*det)->detect_level(), 1) << "dip " << i << " q " << q_dip;
+  }
+  // A sharp image brings it back after 3 frames.
+  for (int i = 0; i < 3; ++i) ASSERT_TRUE((*det)->Detect(Pyramid(img, 2), ImageSide::kLeft, {}, &fs).ok());
+  EXPECT_EQ((*det)->detect_level(), 0);
+  EXPECT_EQ(fs.level, 0);
+}
+
+}  // namespace
+}  // namespace internal
+}  // namespace vo

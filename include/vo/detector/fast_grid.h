@@ -55,6 +55,9 @@ struct FastGridOptions {
   int detect_level = 0;           ///< [-1, 3]
   int max_level = 1;              ///< auto's highest level, [1, 3]
   double auto_blur_ratio = 1.8;   ///< (1, 2)
+  /// auto: a level already in use is kept while q > this (hysteresis; kitti-06
+  /// at 3 px blur + 4 DN has q_0 1.74-1.94 frame to frame), (1, auto_blur_ratio]
+  double auto_blur_ratio_down = 1.65;
 
   template <class V>
   void ForEachField(V& v) {
@@ -79,6 +82,7 @@ struct FastGridOptions {
     v("detect_level", detect_level);
     v("max_level", max_level);
     v("auto_blur_ratio", auto_blur_ratio);
+    v("auto_blur_ratio_down", auto_blur_ratio_down);
   }
   Status Validate() const {
     VO_VALIDATE(grid_rows >= 1 && grid_rows <= 64, "grid_rows", grid_rows);
@@ -101,6 +105,8 @@ struct FastGridOptions {
     VO_VALIDATE(detect_level >= -1 && detect_level <= 3, "detect_level", detect_level);
     VO_VALIDATE(max_level >= 1 && max_level <= 3, "max_level", max_level);
     VO_VALIDATE(auto_blur_ratio > 1.0 && auto_blur_ratio < 2.0, "auto_blur_ratio", auto_blur_ratio);
+    VO_VALIDATE(auto_blur_ratio_down > 1.0 && auto_blur_ratio_down <= auto_blur_ratio,
+                "auto_blur_ratio_down", auto_blur_ratio_down);
     BriefOptions b;
     b.patch_size = brief_patch_size;
     b.smoothing_sigma = brief_sigma;
