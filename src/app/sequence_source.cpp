@@ -245,7 +245,7 @@ StatusOr<SequenceSource> OpenSequence(const RunOptions& options) {
   std::shared_ptr<const sim::Scenario> scenario;
   VO_ASSIGN_OR_RETURN(SequenceSource src, OpenBase(options, &scenario));
   const bool nuisance = options.noise > 0 || options.blur > 0 || options.gain_jitter > 0;
-  if (nuisance && options.simulate.empty() && scenario == nullptr) AttachNuisance(options, &src);
+  if (nuisance && scenario == nullptr) AttachNuisance(options, &src);  // real images only
   if (options.prior.empty()) return src;
   auto prior = options.prior == kScenarioPrior
                    ? ScenarioPrior(options, scenario.get())
