@@ -28,6 +28,14 @@ pipeline:
   # Model refinement (Doc 6.5 p.30-31) helps the 3-D residual (1.10 -> 0.97 %)
   # but the reprojection ML reads pixels, not the fused point: 0.63 % with, 0.62 % without.
   model_refinement: false
+  # stationary_gate (issue 12, stops; not in the seeds): when the frame's own
+  # image residuals cannot tell the fitted translation from none, report the
+  # best rotation with zero translation (pipeline.h; stats.csv "stationary").
+  # 40 = 3.5x chi^2_3 at 0.99: blurred noisy images have correlated errors
+  # (still frames: lambda median 8-27, p90 29-67). Tuned on town and
+  # town_nuisance seeds 1-3; wrong successes at stops there: best 23/21/24 ->
+  # 10/7/4, johansson 21/22/25 -> 3/5/4, jpl 19/17/19 -> 4/5/3.
+  stationary_gate: 40
 detector:
   # Johansson 2.4/3.4.1 adaptive-grid FAST + BRIEF (3.5.1). 4x8 grid as in
   # johansson.yaml; 40 per cell (80 kept) instead of 25: ~270 instead of ~175

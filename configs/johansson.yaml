@@ -14,6 +14,14 @@ pipeline:
   min_inliers: 8
   fallback: constant_velocity
   prediction: constant_velocity
+  # stationary_gate (issue 12, stops; not in the seeds): when the frame's own
+  # image residuals cannot tell the fitted translation from none, report the
+  # best rotation with zero translation (pipeline.h; stats.csv "stationary").
+  # 40 = 3.5x chi^2_3 at 0.99: blurred noisy images have correlated errors
+  # (still frames: lambda median 8-27, p90 29-67). Tuned on town and
+  # town_nuisance seeds 1-3; wrong successes at stops there: best 23/21/24 ->
+  # 10/7/4, johansson 21/22/25 -> 3/5/4, jpl 19/17/19 -> 4/5/3.
+  stationary_gate: 40
 detector:
   name: fast_grid
   # detect_level -1 (auto, not in the thesis; issue 12): corners are found at

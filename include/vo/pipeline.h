@@ -84,6 +84,14 @@ struct PipelineOptions {
   /// max_retracks times (0 disables).
   double retrack_gap_px = 5.0;     ///< > 0
   int max_retracks = 2;            ///< [0, 5]
+  /// Zero-translation decision (issue 12, stops; not in the seeds): after a
+  /// successful fit, when the image residuals of the fitted rotation without
+  /// translation exceed the fitted motion's by at most stationary_gate times
+  /// their own noise variance (an F test on chi^2_3 scale, see
+  /// pipeline/stationary_test.h), the frame reports that rotation with zero
+  /// translation (MotionResult::stationary) and the fit's covariance plus
+  /// the dropped translation's square. 0 disables (the seeds' behaviour).
+  double stationary_gate = 0.0;    ///< >= 0
 
   template <class V>
   void ForEachField(V& v) {
@@ -100,6 +108,7 @@ struct PipelineOptions {
     v("weak_support_inliers", weak_support_inliers);
     v("retrack_gap_px", retrack_gap_px);
     v("max_retracks", max_retracks);
+    v("stationary_gate", stationary_gate);
   }
   Status Validate() const;
 };

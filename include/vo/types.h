@@ -146,6 +146,9 @@ struct MotionResult {
   PredictionSource prediction = PredictionSource::kZeroMotion;
   int hypotheses_tried = 0;
   int prediction_inliers = 0;
+  /// The fitted translation could not be told from none (PipelineOptions::
+  /// stationary_gate): T_prev_curr has the fitted rotation and no translation.
+  bool stationary = false;
   double total_ms = 0.0;
   std::vector<StageSummary> stages;
   /// Back end (refiner.h): the window poses it refined on this frame, oldest

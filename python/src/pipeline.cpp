@@ -130,6 +130,9 @@ T_world_curr is the pose in the first frame's camera frame.)doc")
           "the motion hypothesis whose tracking won: 'prior', 'constant_velocity', "
           "'image_motion' or 'zero_motion'")
       .def_readonly("hypotheses_tried", &MotionResult::hypotheses_tried, "0 on a first frame")
+      .def_readonly("stationary", &MotionResult::stationary,
+                    "True: the fitted translation could not be told from none (pipeline "
+                    "stationary_gate); T_prev_curr keeps the rotation, translation zero")
       .def_readonly("total_ms", &MotionResult::total_ms, "wall-clock ms of the frame")
       .def_property_readonly("stages", &StageDict, R"doc(Per stage kind ("detector",
 "stereo_matcher", "tracker", "outlier_rejector", "motion_solver"): a dict with

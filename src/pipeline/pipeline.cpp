@@ -12,6 +12,7 @@
 #include "pipeline/image_motion.h"
 #include "pipeline/motion_predictor.h"
 #include "pipeline/stage_call.h"
+#include "pipeline/stationary_test.h"
 #include "pipeline/stereo_order.h"
 #include "pipeline/track_store.h"
 #include "vo/geometry/so3.h"
@@ -34,6 +35,8 @@ Status PipelineOptions::Validate() const {
   VO_VALIDATE(weak_support_inliers >= 0, "weak_support_inliers", weak_support_inliers);
   VO_VALIDATE(retrack_gap_px > 0.0, "retrack_gap_px", retrack_gap_px);
   VO_VALIDATE(max_retracks >= 0 && max_retracks <= 5, "max_retracks", max_retracks);
+  VO_VALIDATE(stationary_gate >= 0.0 && std::isfinite(stationary_gate), "stationary_gate",
+              stationary_gate);
   return OkStatus();
 }
 
@@ -165,6 +168,7 @@ struct Pipeline::Impl {
   bool Retrack(const MotionPrior& prior, MotionResult* result);
   Status CommitAll(MotionResult* result);
   Status CheckPlausible(const MotionPrior& prior, int inliers);
+  void DecideStationary(MotionResult* result);
   void RefineModels();
   void Integrate(MotionResult* result, internal::Clock::time_point t_frame);
   void RunBackEnd(MotionResult* result);
@@ -484,6 +488,25 @@ Status Pipeline::Impl::CheckPlausible(const MotionPrior& prior, int inliers) {
   return FailedPreconditionError(buf);
 }
 
+void Pipeline::Impl::DecideStationary(MotionResult* result) {
+  if (!(options.stationary_gate > 0.0)) return;
+  // The reference head only: its observations are in its own images.
+  const std::size_t count = w.head_offset.size() > 1 ? w.head_offset[1] : w.P.size();
+  const internal::StationaryVerdict v =
+      internal::TestStationary(w.P, w.Q, w.inlier, count, heads.front().camera,
+                               w.estimate.T_prev_curr, options.stationary_gate);
+  if (!v.stationary) return;
+  // The reported motion (the best rotation, no translation) is off from the
+  // fit by the translation it drops: that joins the fit's covariance
+  // (Sigma + d d^T), so a slow motion the test could not resolve is covered.
+  Eigen::Isometry3d T0 = Eigen::Isometry3d::Identity();
+  T0.linear() = v.R_prev_curr;
+  const Vector6d d = RightPerturbationError(T0, w.estimate.T_prev_curr);
+  w.estimate.covariance += d * d.transpose();
+  w.estimate.T_prev_curr = T0;
+  result->stationary = true;
+}
+
 void Pipeline::Impl::RefineModels() {
   for (std::size_t k = 0; k < heads.size(); ++k) {
     internal::HeadFrontEnd& h = heads[k];
@@ -666,6 +689,7 @@ StatusOr<MotionResult> Pipeline::Impl::Process(const std::vector<StereoFrame>& f
   }
   if (failure.ok()) failure = CheckPlausible(frame.prior, CountInliers(w.inlier));
   if (failure.ok()) {
+    DecideStationary(&result);
     Succeed(&result);
   } else {
     Fail(failure, frame.prior, !frozen.empty(), &result);

@@ -186,3 +186,38 @@ TEST(PriorRun, AConfidentWrongPriorDoesNotDragTheEstimate) {
 }
 
 }  // namespace
+
+// Issue 12, stops: without any prior, best.yaml's stationary_gate finds the
+// stuck stretch from the images alone and reports exactly no translation
+// there (stats.csv "stationary" 1), while every driving frame (8 cm per
+// frame) keeps its measured motion.
+TEST(StationaryRun, TheStuckRoverReportsNoTranslationFromTheImagesAlone) {
+  const std::string out = ::testing::TempDir() + "/vo_stationary_run";
+  fs::remove_all(out);
+  vo::RunOptions o = RoverSlip("best", 24);
+  o.prior.clear();
+  o.out = out;
+  auto s = vo::RunSequence(o);
+  ASSERT_TRUE(s.ok()) << s.status().message();
+  EXPECT_EQ(s->failed, 0);
+  const vo::sim::RoverSlipDrive d = vo::sim::RoverSlipTrajectory(24, 6);
+  ASSERT_GT(d.stuck_first, 1);
+  auto rows = ReadCsv(out + "/stats.csv");
+  ASSERT_EQ(rows.size(), 25u);
+  const int c = Column(rows[0], "stationary");
+  ASSERT_GE(c, 0);
+  for (int i = 1; i < 24; ++i) {
+    const auto& row = rows[static_cast<std::size_t>(i + 1)];
+    ASSERT_GT(row.size(), static_cast<std::size_t>(c));
+    const bool stuck = i >= d.stuck_first && i <= d.stuck_last;
+    const Eigen::Isometry3d m = s->T_world_cam[static_cast<std::size_t>(i - 1)].inverse() *
+                                s->T_world_cam[static_cast<std::size_t>(i)];
+    EXPECT_EQ(row[static_cast<std::size_t>(c)], stuck ? "1" : "0") << "frame " << i;
+    if (stuck) {
+      EXPECT_EQ(m.translation().norm(), 0.0) << "frame " << i;
+    } else {
+      EXPECT_GT(m.translation().norm(), 0.05) << "frame " << i;
+    }
+  }
+  fs::remove_all(out);
+}

@@ -172,7 +172,7 @@ def test_run_with_the_platform_prior(tmp_path):
                      noise=2.0, prior="scenario", prior_sigma_t=0.2)
     assert summary["frames"] == 6 and summary["failed"] == 0
     header = (tmp_path / "prior" / "stats.csv").read_text().splitlines()[0].split(",")
-    assert header[-2:] == ["prior_m", "slip"]
+    assert header[-3:] == ["prior_m", "slip", "stationary"]
     assert (tmp_path / "prior" / "prior_kitti.txt").exists()
     assert "prior_sigma_t: 0.2" not in (tmp_path / "prior" / "config.yaml").read_text()
     with pytest.raises(ValueError, match="prior_frame needs prior"):
