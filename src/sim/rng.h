@@ -11,6 +11,17 @@ namespace vo {
 namespace sim {
 namespace internal {
 
+/// A seed hashed (the splitmix64 finaliser), for streams whose seeds are
+/// consecutive integers: Rng(s + 1) yields Rng(s)'s stream shifted by one
+/// draw, so e.g. per-frame noise seeded with frame numbers would repeat the
+/// previous frame's noise a few pixels over (issue 12: exactly what it did).
+inline std::uint64_t HashSeed(std::uint64_t s) {
+  std::uint64_t z = s + 0x9E3779B97F4A7C15ULL;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31);
+}
+
 class Rng {
  public:
   explicit Rng(std::uint64_t seed) : state_(seed * 0x9E3779B97F4A7C15ULL + 0x632BE59BD9B4E019ULL) {}

@@ -328,7 +328,12 @@ void BlurAndAddNoise(const RenderOptions& options, std::uint64_t noise_seed, cv:
                      cv::BORDER_REFLECT);
   }
   if (options.noise_sigma > 0) {
-    Rng rng(noise_seed);
+    // Hashed: the seeds of consecutive frames and of a pair's two images are
+    // consecutive integers, and unhashed their noise fields were copies of
+    // one stream shifted by 4 px per seed step (right = left moved 4 px, the
+    // next left = this left moved 8 px: a false disparity and a false flow
+    // that trackers locked onto in flat blurred areas).
+    Rng rng(internal::HashSeed(noise_seed));
     const std::vector<float>& table = GaussianTable();
     const float sigma = static_cast<float>(options.noise_sigma);
     for (int r = 0; r < img->rows; ++r) {

@@ -155,12 +155,12 @@ TEST_P(ScenarioPiece, NoConfidentWrongMotionAndRecovers) {
 
 INSTANTIATE_TEST_SUITE_P(
     Issue12, ScenarioPiece,
-    ::testing::Values(Case{"best", "town", ""}, Case{"best", "town_nuisance", "FAST+BRIEF front end under 3 px blur (docs/results.md, issue 12)"},
+    ::testing::Values(Case{"best", "town", ""}, Case{"best", "town_nuisance", "FAST+BRIEF under 3 px blur: 4 wrong successes at the corner, worst 1.2 deg (docs/results.md, issue 12)"},
                       Case{"best", "highway", ""}, Case{"best", "rover", ""},
                       Case{"best", "handheld", ""}, Case{"jpl", "town", ""},
-                      Case{"jpl", "town_nuisance", "one success 10.9 % of its step off under 4 DN + 3 px blur (docs/results.md)"}, Case{"jpl", "highway", ""},
+                      Case{"jpl", "town_nuisance", ""}, Case{"jpl", "highway", ""},
                       Case{"jpl", "rover", ""}, Case{"jpl", "handheld", ""},
-                      Case{"johansson", "town", ""}, Case{"johansson", "town_nuisance", "FAST+BRIEF front end under 3 px blur (docs/results.md, issue 12)"},
+                      Case{"johansson", "town", ""}, Case{"johansson", "town_nuisance", "FAST+BRIEF under 3 px blur: 3 wrong successes at the corner, worst 1.2 deg (docs/results.md, issue 12)"},
                       Case{"johansson", "highway", ""}, Case{"johansson", "rover", ""},
                       Case{"johansson", "handheld", "lm_cloud's 3-D residual: 5-9 mm errors on 5 cm steps (docs/results.md)"}),
     Name);
