@@ -212,11 +212,13 @@ TEST(StreamFaults, MotionBlur) {
     ExpectReported(r, s, kFault, "blur/" + preset);
     // A blurred frame that succeeds must say how weak it is: its own 3 sigma
     // joins the allowance. Since the simulator's noise fields stopped being
-    // shifted copies of each other (session 7), best and johansson accept
-    // the 15 px blurred frame 6-12 cm off (reported with a covariance trace
-    // 100-1000x the good frames'), and johansson's next frame fails and
-    // repeats that motion as its fallback; the fixed 5 cm / 1 deg allowance
-    // held before only by the luck of the old noise pattern.
+    // shifted copies of each other (session 7), best accepts the 15 px
+    // blurred frame 6 cm off (covariance trace 100x the good frames'), and
+    // johansson's blurred frame is reported stationary (its residuals cannot
+    // resolve the 5 cm step: zero translation, the dropped step in its
+    // covariance, trace 1000x; with stationary_gate 0 its run ends 0.181 m
+    // off instead of 0.119); the fixed 5 cm / 1 deg allowance held before
+    // only by the luck of the old noise pattern.
     const MotionResult& f = r.results.at(static_cast<std::size_t>(kFault));
     double sigma_m = 0.0, sigma_deg = 0.0;
     if (f.success && f.covariance_valid) {
