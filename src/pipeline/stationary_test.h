@@ -17,9 +17,10 @@
 // about chi^2_3 when the platform did not translate and the pixel errors are
 // independent. lambda <= gate: the data cannot tell t from zero, and zero is
 // reported. The errors of blurred, noisy images are not independent (stops
-// of town + 4 DN + 3 px blur: lambda median 28, up to 182 with the 6-dof
-// version of this test), so the gate is set by measurement, not from the
-// chi^2 table (pipeline.h stationary_gate).
+// of town + 4 DN + 3 px blur, measured with the simulator's old correlated
+// noise: lambda median 8-27, up to 120), so the gate is set by measurement,
+// not from the chi^2 table (pipeline.h stationary_gate). Cost: 90 us on a
+// moving frame of 200 inliers, 61 us on a still one (stationary_benchmark).
 #pragma once
 
 #include <cstdint>

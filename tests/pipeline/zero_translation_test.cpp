@@ -7,13 +7,12 @@
 #include "pipeline/stationary_test.h"
 
 #include <cmath>
-#include <random>
 #include <vector>
 
 #include <gtest/gtest.h>
 
-#include "geometry/stereo_projection.h"
 #include "support/cameras.h"
+#include "support/stereo_pair.h"
 #include "vo/geometry/so3.h"
 
 namespace vo {
@@ -22,32 +21,8 @@ namespace {
 
 constexpr double kChi2_3_99 = 11.34;  // chi^2_3 at 0.99
 
-struct Pair {
-  std::vector<StereoFeature> P, Q;
-  std::vector<std::uint8_t> inlier;
-};
-
-// n points 4-40 m ahead; Q sees them after T_prev_curr, with sigma px noise.
-Pair MakePair(const Eigen::Isometry3d& T_prev_curr, double sigma, int n, std::uint32_t seed) {
-  const StereoCamera cam = testing::Kitti06Camera();
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> ux(-0.45, 0.45), uy(-0.2, 0.2), uz(4.0, 40.0);
-  std::normal_distribution<double> noise(0.0, sigma);
-  const Eigen::Isometry3d T_curr_prev = T_prev_curr.inverse();
-  Pair p;
-  for (int i = 0; i < n; ++i) {
-    const double z = uz(rng);
-    StereoFeature a, b;
-    a.p_cam = Eigen::Vector3d(ux(rng) * z * 1.6, uy(rng) * z * 0.5, z);
-    const Eigen::Vector4d q = StereoProject(cam, T_curr_prev * a.p_cam);
-    b.left.uv = Eigen::Vector2d(q[0] + noise(rng), q[1] + noise(rng));
-    b.right.uv = Eigen::Vector2d(q[2] + noise(rng), q[3] + noise(rng));
-    p.P.push_back(a);
-    p.Q.push_back(b);
-    p.inlier.push_back(1);
-  }
-  return p;
-}
+using Pair = testing::StereoPair;
+using testing::MakeStereoPair;
 
 Eigen::Isometry3d Motion(const Eigen::Vector3d& rot_deg, const Eigen::Vector3d& t) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
@@ -68,7 +43,7 @@ TEST(ZeroTranslation, StatisticFollowsChiSquare3WhenTheCameraOnlyRotates) {
   int above = 0;
   const int trials = 200;
   for (int k = 0; k < trials; ++k) {
-    const StationaryVerdict v = Decide(MakePair(truth, 0.3, 150, 100 + k), fitted, kChi2_3_99);
+    const StationaryVerdict v = Decide(MakeStereoPair(truth, 0.3, 150, 100 + k), fitted, kChi2_3_99);
     ASSERT_EQ(v.used, 150);
     sum += v.lambda;
     above += v.lambda > kChi2_3_99;
@@ -81,7 +56,7 @@ TEST(ZeroTranslation, StatisticFollowsChiSquare3WhenTheCameraOnlyRotates) {
 TEST(ZeroTranslation, RotationOnlyIsStationaryWithTheRotationRecovered) {
   const Eigen::Isometry3d truth = Motion({0.2, -0.1, 0.05}, Eigen::Vector3d::Zero());
   const Eigen::Isometry3d fitted = Motion({0.22, -0.12, 0.05}, {0.01, 0.0, -0.02});
-  const StationaryVerdict v = Decide(MakePair(truth, 0.3, 150, 7), fitted, kChi2_3_99);
+  const StationaryVerdict v = Decide(MakeStereoPair(truth, 0.3, 150, 7), fitted, kChi2_3_99);
   EXPECT_TRUE(v.stationary) << v.lambda;
   EXPECT_LT(RotationAngle(v.R_prev_curr.transpose() * truth.linear()) * 180.0 / M_PI, 0.01);
 }
@@ -90,14 +65,14 @@ TEST(ZeroTranslation, CentimetresOfTranslationAreNotStationary) {
   for (const Eigen::Vector3d& t : {Eigen::Vector3d(0, 0, 0.03), Eigen::Vector3d(0.01, 0, 0),
                                    Eigen::Vector3d(0, 0.01, 0)}) {
     const Eigen::Isometry3d truth = Motion({0.0, 0.3, 0.0}, t);
-    const StationaryVerdict v = Decide(MakePair(truth, 0.3, 150, 11), truth, 40.0);
+    const StationaryVerdict v = Decide(MakeStereoPair(truth, 0.3, 150, 11), truth, 40.0);
     EXPECT_FALSE(v.stationary) << t.transpose();
     EXPECT_GT(v.lambda, 200.0) << t.transpose();
   }
 }
 
 TEST(ZeroTranslation, NeverDecidesOnTooFewPoints) {
-  Pair p = MakePair(Eigen::Isometry3d::Identity(), 0.3, 10, 3);
+  Pair p = MakeStereoPair(Eigen::Isometry3d::Identity(), 0.3, 10, 3);
   std::fill(p.inlier.begin(), p.inlier.end(), 0);
   p.inlier[0] = p.inlier[1] = p.inlier[2] = 1;
   StationaryVerdict v = Decide(p, Eigen::Isometry3d::Identity(), 1e9);
