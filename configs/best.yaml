@@ -9,6 +9,8 @@
 #   ml residual reprojection (QR Schur complement fix)            1.29 % / 0.0137 / 1.011 / 20
 #   + estimate_disparity_offset (delta -> +0.35 px on KITTI 06)   0.63 % / 0.0139 / 1.000 / 21
 #   model_refinement off (no effect on pixel residuals)           0.62 % / 0.0143 / 1.000 / 21
+#   + residual_rigidity after the fit (session 8, see below)     0.61 % / 0.0138 / - / 19
+#     (synthetic town 0.36 -> 0.15 %, mean motion NEES 18 -> 5.9: docs/results.md)
 # Why: every front end overestimated the path by ~0.9 % on KITTI (1.000 on the
 # exact-calibration synthetic drive) and the excess grew with max_depth: the
 # signature of a constant disparity offset (far points are stretched most).
@@ -66,6 +68,19 @@ outlier_rejectors:
   # (Doc 6.5 p.24) on the 3-D points (F cannot see mismatches along epipolar lines).
   - { name: ransac_f }
   - rigidity
+  # After each fit (session 8, issue 16; Doc 6.5 p.30 rigidity test #2 with a
+  # Mahalanobis test at 2 sigma, all bad points at once, and K scaled by the
+  # frame's own median score when that is above the Gaussian's). F and the
+  # rigidity test keep ~7 % of the matches whose error is 1.5-5 px (a FAST
+  # corner found a pixel or two off, a T-junction at a depth edge, whose
+  # "point" moves with the view): on clean town seed 1 they made best's motion
+  # errors 2.5x its covariance (NEES 18) and biased the disparity offset to
+  # -0.1 px (truth 0). With the test: town 0.36 -> 0.15 %, NEES 18 -> 5.9;
+  # kitti-06 0.625 -> 0.610 %. Tuned on town seed 1 (k 1.5 / 2 / 2.5 / 3,
+  # docs/results.md "Session 8"). min_inliers 30: a frame with fewer points
+  # cannot judge its own scatter; without it the 15 px blurred frame of
+  # StreamFaults.MotionBlur was trimmed from 33 to 21 points and 2 deg off.
+  - { name: residual_rigidity, options: { worst_only: false, test: mahalanobis, k_sigma: 2.0, robust_scale: true, min_inliers: 30 } }
 motion_solvers:
   # JPL Doc 6.5 p.27 weighted SVD seed, then ML as a two-frame bundle adjustment
   # in pixels (the "reprojection refinement"; unbiased where the 3-D residual is
@@ -73,5 +88,9 @@ motion_solvers:
   # self-calibration (ml.h; prior 0 +- 0.5 px, running sigma floor 0.02 px),
   # and Sigma_M scaled by the a posteriori variance factor when the residuals
   # exceed the input covariances (ml.h covariance_scaling; same trajectory).
-  - { name: schonemann, options: { weighting: covariance } }
+  # The SVD fit only seeds ml, which checks observability on its own, sharper
+  # covariance: without the seed's limits (0 = off) a refit with ~50 blurred
+  # points no longer fails on the seed's 1 m translation sigma (town_nuisance
+  # seed 1: 14 failed frames -> 0).
+  - { name: schonemann, options: { weighting: covariance, max_rotation_sigma: 0, max_translation_sigma: 0 } }
   - { name: ml, options: { residual: reprojection, estimate_disparity_offset: true, covariance_scaling: residual } }

@@ -44,6 +44,11 @@ tracker:
 outlier_rejectors:
   - { name: ransac_f }
 motion_solvers:
-  - { name: lm_cloud, options: { mode: rotation_translation, weighting: expected_error_ray, residual: "3d" } }
+  # covariance_scaling sandwich (issue 16, session 8; not in the thesis): the
+  # covariance is at least the classical s^2 (J^T J)^-1 and at least the
+  # cluster-robust one of the points' gradients (lm_cloud.h). Town seed 1,
+  # 2 DN: mean motion NEES 11.9 -> 6.5, beyond 5 sigma 3.0 -> 0.3 %, same
+  # trajectory (t_err 0.368 % both).
+  - { name: lm_cloud, options: { mode: rotation_translation, weighting: expected_error_ray, residual: "3d", covariance_scaling: sandwich } }
 # Frame-to-frame odometry as in the seeds: no back end (issue 13 refiner).
 refiner: none

@@ -34,7 +34,8 @@ motion_solvers:
   # Sigma_M here is the faithful one (Doc 6.5 p.29: from the input covariances
   # only) and it is not honest: mean motion NEES 81-266 on drive/town/rover at
   # 0-5 DN (calibrated: ~6). configs/experiments/jpl_honest.yaml adds ml's
-  # covariance_scaling: residual (NEES 11-19, docs/results.md "Session 6" part 6).
+  # covariance_scaling: sandwich (session 8: town 2 DN NEES 6.07; "residual",
+  # session 6's option, gave 11-19, docs/results.md "Session 6" part 6).
   - { name: ml, options: { residual: "3d" } }
 # Frame-to-frame odometry as in the seeds: no back end (issue 13 refiner).
 refiner: none

@@ -1,16 +1,34 @@
-# jpl + ml covariance_scaling: residual, the "honest option" of issue 16: the
+# jpl + ml covariance_scaling: sandwich, the "honest option" of issue 16. The
 # faithful jpl.yaml reports Sigma_M from the input covariances alone (Doc 6.5
-# p.29), which do not know the model error; this scales it by the fit's a
-# posteriori variance factor when the residuals say the inputs were too small.
-# The trajectory differs a little (the covariance feeds the prediction spread and
-# the plausibility gate): t_err within -0.001..+0.010 points on the 9 runs of
-# docs/results.md "Session 6" part 6 (scripts/nees_matrix.sh), where mean motion
-# NEES goes from 81-266 to 11-19.
+# p.29), which do not know the model error. "sandwich" (session 8) makes it at
+# least the a posteriori-scaled Sigma_M and at least the cluster-robust
+# covariance of the points' scores (src/geometry/robust_covariance.h), which
+# follows how the residuals actually scatter. Town seed 1, 2 DN, 300 frames:
+# mean motion NEES 12.1 with "residual" (session 6's honest option) -> 6.07,
+# beyond 5 sigma 1.0 % -> 0.0 % (docs/results.md "Session 8"). The covariance
+# feeds the prediction spread and the plausibility gate, so the trajectory may
+# differ a little from jpl.yaml's.
+#
+# The base, jpl.yaml, follows.
+# JPL (Larry Matthies / Yang Cheng VisOdom) pipeline, faithful to Doc 6.5:
+# Förstner grid selection (Larry's 10x10 grid; Yang used 200 features), pyramid
+# epipolar correlation with nav_corimg, ray gaps and 3-D covariances, the
+# predicted-window tracker with local homography refinement, stereo re-match,
+# rigidity test #1, Schönemann's weighted SVD fit, ML refinement (step 6) and
+# rigidity test #2 with refits.
 pipeline:
   min_inliers: 8
   max_refits: 3
   fallback: constant_velocity
   prediction: constant_velocity
+  # stationary_gate (issue 12, stops; not in the seeds): when the frame's own
+  # image residuals cannot tell the fitted translation from none, report the
+  # best rotation with zero translation (pipeline.h; stats.csv "stationary").
+  # 40 = 3.5x chi^2_3 at 0.99: blurred noisy images have correlated errors
+  # (still frames: lambda median 8-27, p90 29-67). Tuned on town and
+  # town_nuisance seeds 1-3; wrong successes at stops there: best 23/21/24 ->
+  # 10/7/4, johansson 21/22/25 -> 3/5/4, jpl 19/17/19 -> 4/5/3.
+  stationary_gate: 40
 detector:
   name: forstner
   options: { grid_rows: 10, grid_cols: 10, max_features: 200 }
@@ -25,7 +43,11 @@ outlier_rejectors:
   - residual_rigidity
 motion_solvers:
   - { name: schonemann, options: { weighting: covariance } }
-  # covariance_scaling residual: Sigma_M times the a posteriori variance factor when the
-  # residuals exceed the input covariances (ml.h); the only change from jpl.yaml.
-  - { name: ml, options: { residual: "3d", covariance_scaling: residual } }
+  # Sigma_M here is the faithful one (Doc 6.5 p.29: from the input covariances
+  # only) and it is not honest: mean motion NEES 81-266 on drive/town/rover at
+  # 0-5 DN (calibrated: ~6). configs/experiments/jpl_honest.yaml adds ml's
+  # covariance_scaling: residual (NEES 11-19, docs/results.md "Session 6" part 6).
+  # covariance_scaling sandwich: the only change from jpl.yaml (ml.h).
+  - { name: ml, options: { residual: "3d", covariance_scaling: sandwich } }
+# Frame-to-frame odometry as in the seeds: no back end (issue 13 refiner).
 refiner: none

@@ -13,6 +13,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Dense>
 
+#include "geometry/robust_covariance.h"
 #include "vo/geometry/so3.h"
 #include "vo/motion_solver/schonemann.h"
 
@@ -370,7 +371,19 @@ Status LmCloudSolver::DoSolve(const MotionProblem& problem, MotionEstimate* out)
     Eigen::LDLT<Eigen::MatrixXd> ldlt(H);
     if (ldlt.info() == Eigen::Success && ldlt.isPositive()) {
       const double s2 = cost / static_cast<double>(m - k);
-      const Eigen::MatrixXd Sp = s2 * ldlt.solve(Eigen::MatrixXd::Identity(k, k));
+      Eigen::MatrixXd Sp = s2 * ldlt.solve(Eigen::MatrixXd::Identity(k, k));
+      if (options_.covariance_scaling == "sandwich" && k == 6) {
+        // One cluster per point: its rows of the whitened J and r.
+        const int per = options_.residual == "reprojection" ? 4 : 3;
+        SandwichMeat<6> meat;
+        for (int i = 0; i + per <= m; i += per) {
+          meat.Add(J.middleRows(i, per).transpose() * r.segment(i, per));
+        }
+        Matrix6d sandwich;
+        if (SandwichCovariance<6>(Matrix6d(H), meat, &sandwich)) {
+          Sp = UpperEnvelope<Matrix6d>(Matrix6d(Sp), sandwich);
+        }
+      }
       Eigen::Matrix3d dR[3];
       EulerDerivatives(p.head<3>(), dR);
       Matrix6d G = Matrix6d::Zero();

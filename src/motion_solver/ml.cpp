@@ -21,6 +21,7 @@
 #include <Eigen/QR>
 #include <Eigen/Eigenvalues>
 
+#include "geometry/robust_covariance.h"
 #include "geometry/stereo_projection.h"
 #include "vo/geometry/so3.h"
 
@@ -69,6 +70,13 @@ bool PixelInformation(const StereoFeature& f, Vector4d* z, Matrix4d* W) {
   return true;
 }
 
+// The sandwich covariance of a fit in Matthies' parameters (dtheta, dT) of
+// T_curr_prev (geometry/robust_covariance.h), when it could be formed.
+struct RobustFit {
+  bool valid = false;
+  Matrix6d covariance = Matrix6d::Zero();
+};
+
 class MlSolverImpl final : public MlSolver {
  public:
   explicit MlSolverImpl(const MlOptions& options) : options_(options) { Reset(); }
@@ -92,17 +100,20 @@ class MlSolverImpl final : public MlSolver {
 
   // Both return false with *reason on failure; on success R, T are refined and
   // *H_motion is the (reduced) motion information at the solution.
+  // *robust: the fit's sandwich covariance (covariance_scaling "sandwich").
   bool Refine3d(const motion3d::PointPairs& pairs, Eigen::Matrix3d* R, Eigen::Vector3d* T,
-                Matrix6d* H_motion, double* cost, int* iterations, std::string* reason) const;
+                Matrix6d* H_motion, RobustFit* robust, double* cost, int* iterations,
+                std::string* reason) const;
   bool RefineReprojection(const MotionProblem& problem, const motion3d::PointPairs& pairs,
                           Eigen::Matrix3d* R, Eigen::Vector3d* T, Matrix6d* H_motion,
-                          double* cost, int* iterations, std::string* reason) const;
+                          RobustFit* robust, double* cost, int* iterations,
+                          std::string* reason) const;
   // The same with the disparity offset as a 7th parameter (ml.h); *delta in/out,
   // *frame_info = this frame's information on delta (px^-2).
   bool RefineReprojectionOffset(const MotionProblem& problem, const motion3d::PointPairs& pairs,
                                 Eigen::Matrix3d* R, Eigen::Vector3d* T, double* delta,
-                                Matrix6d* H_motion, double* frame_info, double* cost,
-                                int* iterations, std::string* reason) const;
+                                Matrix6d* H_motion, RobustFit* robust, double* frame_info,
+                                double* cost, int* iterations, std::string* reason) const;
 
   double StepSize(const Vector6d& d, const Eigen::Vector3d& T) const {
     // Doc 6.5 p.28: change in Theta (radians) plus fractional change in T.
@@ -130,8 +141,8 @@ double Cost3d(const motion3d::PointPairs& pairs, const Eigen::Matrix3d& R,
 }
 
 bool MlSolverImpl::Refine3d(const motion3d::PointPairs& pairs, Eigen::Matrix3d* R,
-                        Eigen::Vector3d* T, Matrix6d* H_motion, double* cost,
-                        int* iterations, std::string* reason) const {
+                        Eigen::Vector3d* T, Matrix6d* H_motion, RobustFit* robust,
+                        double* cost, int* iterations, std::string* reason) const {
   std::vector<Eigen::Matrix3d> W(pairs.size());
   for (int it = 1; it <= options_.max_iterations; ++it) {
     *iterations = it;
@@ -196,6 +207,17 @@ bool MlSolverImpl::Refine3d(const motion3d::PointPairs& pairs, Eigen::Matrix3d* 
     *reason = "non-finite normal equations at the solution";
     return false;
   }
+  // Each pair's score J^T W e (J, W as in MatthiesNormalEquations).
+  SandwichMeat<6> meat;
+  for (int i = 0; i < pairs.size(); ++i) {
+    const Eigen::Vector3d RP = *R * pairs.P[i];
+    const Eigen::Matrix3d C = pairs.Sigma_Q[i] + *R * pairs.Sigma_P[i] * R->transpose();
+    Eigen::Matrix<double, 3, 6> J;
+    J.leftCols<3>() = Skew(RP);
+    J.rightCols<3>() = -Eigen::Matrix3d::Identity();
+    meat.Add(J.transpose() * C.llt().solve(pairs.Q[i] - RP - *T));
+  }
+  robust->valid = SandwichCovariance<6>(*H_motion, meat, &robust->covariance);
   return true;
 }
 
@@ -286,14 +308,17 @@ double CostReproj(const StereoCamera& cam, const std::vector<ReprojPoint>& pts,
 // made S indefinite: "singular reduced normal matrix" and Gauss-Newton steps
 // that do not descend (seen on KITTI).
 // Also returns the point's blocks for the back-substitution: hmx = d²/dm dX,
-// hxx^-1 and the point gradient g_x.
+// hxx^-1 and the point gradient g_x; with `meat`, the point's reduced
+// gradient Bp^T r as one cluster of the sandwich covariance
+// (geometry/robust_covariance.h).
 template <int K>
 void AccumulateReducedPoint(const ReprojPoint& pt, const Matrix43d& Jp_x, const Matrix43d& Jc_x,
                             const Eigen::Matrix<double, 4, K>& Jp_m,
                             const Eigen::Matrix<double, 4, K>& Jc_m, const Vector4d& rp,
                             const Vector4d& rc, Eigen::Matrix<double, K, K>* S,
                             Eigen::Matrix<double, K, 1>* b, Eigen::Matrix<double, K, 3>* hmx,
-                            Eigen::Matrix3d* hxx_inv, Eigen::Vector3d* g_x) {
+                            Eigen::Matrix3d* hxx_inv, Eigen::Vector3d* g_x,
+                            SandwichMeat<K>* meat) {
   const Eigen::Matrix<double, K, 4> JcW = Jc_m.transpose() * pt.W_curr;
   const Eigen::Matrix<double, K, 4> JpW = Jp_m.transpose() * pt.W_prev;
   *hmx = JcW * Jc_x + JpW * Jp_x;
@@ -315,16 +340,19 @@ void AccumulateReducedPoint(const ReprojPoint& pt, const Matrix43d& Jp_x, const 
   const Eigen::Matrix<double, 8, K> Bp = B - Q * (Q.transpose() * B);
   const Eigen::Matrix<double, 8, 1> rpj = r - Q * (Q.transpose() * r);
   *S += Bp.transpose() * Bp;
-  *b += Bp.transpose() * rpj;
+  const Eigen::Matrix<double, K, 1> score = Bp.transpose() * rpj;
+  *b += score;
+  if (meat != nullptr) meat->Add(score);
 }
 
 // Builds the reduced system S dm = -b; returns per-point blocks for
-// back-substitution.
+// back-substitution (and, with `meat`, each point's score).
 void ReprojNormal(const StereoCamera& cam, const std::vector<ReprojPoint>& pts,
                   const Eigen::Matrix3d& R, const Eigen::Vector3d& T,
                   const std::vector<Eigen::Vector3d>& X, Matrix6d* S, Vector6d* b,
                   std::vector<Eigen::Matrix<double, 6, 3>>* Hmx,
-                  std::vector<Eigen::Matrix3d>* Hxx_inv, std::vector<Eigen::Vector3d>* gx) {
+                  std::vector<Eigen::Matrix3d>* Hxx_inv, std::vector<Eigen::Vector3d>* gx,
+                  SandwichMeat<6>* meat = nullptr) {
   S->setZero();
   b->setZero();
   const std::size_t n = pts.size();
@@ -344,14 +372,14 @@ void ReprojNormal(const StereoCamera& cam, const std::vector<ReprojPoint>& pts,
     const Matrix46d Jc_m = Jy * dY_dm;
     const Matrix43d Jc_x = Jy * R;
     AccumulateReducedPoint<6>(pts[i], Jp_x, Jc_x, Matrix46d::Zero(), Jc_m, rp, rc, S, b,
-                              &(*Hmx)[i], &(*Hxx_inv)[i], &(*gx)[i]);
+                              &(*Hmx)[i], &(*Hxx_inv)[i], &(*gx)[i], meat);
   }
 }
 
 bool MlSolverImpl::RefineReprojection(const MotionProblem& problem,
                                   const motion3d::PointPairs& pairs, Eigen::Matrix3d* R,
-                                  Eigen::Vector3d* T, Matrix6d* H_motion, double* cost,
-                                  int* iterations, std::string* reason) const {
+                                  Eigen::Vector3d* T, Matrix6d* H_motion, RobustFit* robust,
+                                  double* cost, int* iterations, std::string* reason) const {
   const StereoCamera& cam = *problem.camera;
   std::vector<ReprojPoint> pts;
   std::vector<Eigen::Vector3d> X;
@@ -414,7 +442,9 @@ bool MlSolverImpl::RefineReprojection(const MotionProblem& problem,
       return false;
     }
   }
-  ReprojNormal(cam, pts, *R, *T, X, H_motion, &b, &Hmx, &Hxx_inv, &gx);
+  SandwichMeat<6> meat;
+  ReprojNormal(cam, pts, *R, *T, X, H_motion, &b, &Hmx, &Hxx_inv, &gx, &meat);
+  robust->valid = SandwichCovariance<6>(*H_motion, meat, &robust->covariance);
   *cost = CostReproj(cam, pts, *R, *T, X);
   return H_motion->allFinite() && std::isfinite(*cost);
 }
@@ -444,7 +474,7 @@ void ReprojNormalOffset(const StereoCamera& cam, const std::vector<ReprojPoint>&
                         const std::vector<Eigen::Vector3d>& X, double delta, Matrix7d* S,
                         Vector7d* b, std::vector<Eigen::Matrix<double, 7, 3>>* Hmx,
                         std::vector<Eigen::Matrix3d>* Hxx_inv,
-                        std::vector<Eigen::Vector3d>* gx) {
+                        std::vector<Eigen::Vector3d>* gx, SandwichMeat<7>* meat = nullptr) {
   S->setZero();
   b->setZero();
   const std::size_t n = pts.size();
@@ -469,15 +499,15 @@ void ReprojNormalOffset(const StereoCamera& cam, const std::vector<ReprojPoint>&
     Jp_m.col(6) = Vector4d(0.0, 0.0, 1.0, 0.0);
     const Matrix43d Jc_x = Jy * R;
     AccumulateReducedPoint<7>(pts[i], Jp_x, Jc_x, Jp_m, Jc_m, rp, rc, S, b, &(*Hmx)[i],
-                              &(*Hxx_inv)[i], &(*gx)[i]);
+                              &(*Hxx_inv)[i], &(*gx)[i], meat);
   }
 }
 
 bool MlSolverImpl::RefineReprojectionOffset(const MotionProblem& problem,
                                         const motion3d::PointPairs& pairs, Eigen::Matrix3d* R,
                                         Eigen::Vector3d* T, double* delta, Matrix6d* H_motion,
-                                        double* frame_info, double* cost, int* iterations,
-                                        std::string* reason) const {
+                                        RobustFit* robust, double* frame_info, double* cost,
+                                        int* iterations, std::string* reason) const {
   const StereoCamera& cam = *problem.camera;
   const double prior_mean = delta_, prior_info = delta_info_;
   std::vector<ReprojPoint> pts;
@@ -552,7 +582,20 @@ bool MlSolverImpl::RefineReprojectionOffset(const MotionProblem& problem,
       return false;
     }
   }
-  ReprojNormalOffset(cam, pts, *R, *T, X, *delta, &S, &b, &Hmx, &Hxx_inv, &gx);
+  SandwichMeat<7> meat;
+  ReprojNormalOffset(cam, pts, *R, *T, X, *delta, &S, &b, &Hmx, &Hxx_inv, &gx, &meat);
+  {
+    // The prior on delta enters bread and meat with its own (model) information;
+    // the motion block of the 7x7 sandwich has delta marginalised.
+    Matrix7d bread = S;
+    bread(6, 6) += prior_info;
+    Matrix7d prior = Matrix7d::Zero();
+    prior(6, 6) = prior_info;
+    meat.AddExpected(prior);
+    Matrix7d c7;
+    robust->valid = SandwichCovariance<7>(bread, meat, &c7);
+    if (robust->valid) robust->covariance = c7.topLeftCorner<6, 6>();
+  }
   const Matrix6d Smm = S.topLeftCorner<6, 6>();
   const Vector6d smd = S.block<6, 1>(0, 6);
   Eigen::LDLT<Matrix6d> lm(Smm);
@@ -606,6 +649,7 @@ Status MlSolverImpl::DoSolve(const MotionProblem& problem, MotionEstimate* out) 
   Eigen::Vector3d T = T_curr_prev0.translation();
 
   Matrix6d H;
+  RobustFit robust;
   double cost = 0.0;
   int iterations = 0;
   bool ok = false;
@@ -620,8 +664,8 @@ Status MlSolverImpl::DoSolve(const MotionProblem& problem, MotionEstimate* out) 
       has_pending_ = false;
     }
     double delta = delta_, frame_info = 0.0;
-    ok = RefineReprojectionOffset(problem, pairs, &R, &T, &delta, &H, &frame_info, &cost,
-                                  &iterations, &reason);
+    ok = RefineReprojectionOffset(problem, pairs, &R, &T, &delta, &H, &robust, &frame_info,
+                                  &cost, &iterations, &reason);
     if (ok) {
       const double s = options_.disparity_offset_min_sigma;
       has_pending_ = true;
@@ -631,8 +675,9 @@ Status MlSolverImpl::DoSolve(const MotionProblem& problem, MotionEstimate* out) 
     }
   } else {
     ok = options_.residual == "3d"
-             ? Refine3d(pairs, &R, &T, &H, &cost, &iterations, &reason)
-             : RefineReprojection(problem, pairs, &R, &T, &H, &cost, &iterations, &reason);
+             ? Refine3d(pairs, &R, &T, &H, &robust, &cost, &iterations, &reason)
+             : RefineReprojection(problem, pairs, &R, &T, &H, &robust, &cost, &iterations,
+                                  &reason);
   }
   out->iterations = iterations;
   if (!ok) return fail(reason);
@@ -641,7 +686,7 @@ Status MlSolverImpl::DoSolve(const MotionProblem& problem, MotionEstimate* out) 
   if (!motion3d::MatthiesCovarianceToRight(H, T, &cov)) {
     return fail("singular information matrix at the solution (degenerate points)");
   }
-  if (options_.covariance_scaling == "residual") {
+  if (options_.covariance_scaling != "none") {
     // A posteriori variance factor (not in the seeds): cost / redundancy, the
     // redundancy being 3 per point - 6 ("3d") or 8 - 3 per point - 6 (7 with
     // the disparity offset) ("reprojection", points eliminated). Never below
@@ -653,6 +698,11 @@ Status MlSolverImpl::DoSolve(const MotionProblem& problem, MotionEstimate* out) 
     if (redundancy > 0 && std::isfinite(cost)) {
       cov *= std::max(1.0, cost / redundancy);
     }
+  }
+  if (options_.covariance_scaling == "sandwich" && robust.valid) {
+    // Never below the scaled classical covariance, in any direction.
+    const Matrix6d A = motion3d::MatthiesToRightPerturbation(T);
+    cov = UpperEnvelope<Matrix6d>(cov, A * robust.covariance * A.transpose());
   }
   if (!motion3d::CheckObservable(cov, options_.max_rotation_sigma,
                                  options_.max_translation_sigma, &reason)) {

@@ -44,7 +44,7 @@ Status ResidualRigidityRejector::DoReject(const RejectionInput& input,
   int alive = 0;
   for (std::uint8_t f : *inlier) alive += f ? 1 : 0;
 
-  std::vector<std::pair<double, int>> bad;  // (score, index)
+  std::vector<std::pair<double, int>> scored;  // (score, index) of every judged point
   for (std::size_t i = 0; i < prev.size(); ++i) {
     if (!(*inlier)[i]) continue;
     const StereoFeature& P = prev[i];
@@ -88,8 +88,20 @@ Status ResidualRigidityRejector::DoReject(const RejectionInput& input,
     } else {
       s = std::sqrt(e.dot(Cr.ldlt().solve(e)));
     }
-    if (!std::isfinite(s) || s > options_.k_sigma) bad.emplace_back(std::isfinite(s) ? s : 1e300,
-                                                                    static_cast<int>(i));
+    scored.emplace_back(std::isfinite(s) ? s : 1e300, static_cast<int>(i));
+  }
+  double k = options_.k_sigma;
+  if (options_.robust_scale && !scored.empty()) {
+    std::vector<double> v;
+    v.reserve(scored.size());
+    for (const auto& x : scored) v.push_back(x.first);
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+    const double m0 = options_.test == "per_axis" ? 1.394 : 1.538;
+    k *= std::max(1.0, v[v.size() / 2] / m0);
+  }
+  std::vector<std::pair<double, int>> bad;
+  for (const auto& x : scored) {
+    if (x.first > k) bad.push_back(x);
   }
   std::sort(bad.begin(), bad.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
   const std::size_t limit = options_.worst_only ? 1 : bad.size();

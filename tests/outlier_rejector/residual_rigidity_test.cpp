@@ -135,6 +135,19 @@ TEST(ResidualRigidity, AfterRigidityTestOne) {
   EXPECT_GE(kept, 0.95);
 }
 
+// The rejection input of `s` judged at its true motion (*truth is filled).
+RejectionInput AtTruth(const testing::SyntheticPair& s, const StereoCamera& cam,
+                       MotionEstimate* truth) {
+  truth->success = true;
+  truth->T_prev_curr = s.T_prev_curr;
+  RejectionInput in;
+  in.prev = &s.prev;
+  in.curr = &s.curr;
+  in.camera = &cam;
+  in.motion = truth;
+  return in;
+}
+
 TEST(ResidualRigidity, WorstOnlyAndFailedMotion) {
   const StereoCamera cam = testing::KittiLikeCamera();
   std::mt19937 rng(53);
@@ -146,13 +159,7 @@ TEST(ResidualRigidity, WorstOnlyAndFailedMotion) {
   for (bool b : is_out) n_out += b;
   ASSERT_GE(n_out, 5);
   MotionEstimate truth;
-  truth.success = true;
-  truth.T_prev_curr = s.T_prev_curr;
-  RejectionInput in;
-  in.prev = &s.prev;
-  in.curr = &s.curr;
-  in.camera = &cam;
-  in.motion = &truth;
+  RejectionInput in = AtTruth(s, cam, &truth);
   auto rej = MakeResidualRigidityRejector();
   ASSERT_EQ((*rej)->phase(), RejectorPhase::kAfterFit);
   std::vector<std::uint8_t> mask = s.inlier;
@@ -179,6 +186,53 @@ TEST(ResidualRigidity, WorstOnlyAndFailedMotion) {
   // Missing motion is an input error.
   in.motion = nullptr;
   EXPECT_FALSE((*rej)->Reject(in, &mask).ok());
+}
+
+// robust_scale: when every point's noise is 3x what its covariance says (a
+// blurred frame), a 2-sigma Mahalanobis test judged against the covariances
+// removes most of the frame; scaled by the frame's median score it removes
+// the gross outliers and keeps the rest. Truth motion, so the counts are the
+// test's alone.
+TEST(ResidualRigidity, RobustScaleJudgesAgainstTheFramesOwnScatter) {
+  const StereoCamera cam = testing::KittiLikeCamera();
+  std::mt19937 rng(54);
+  auto s = testing::MakePair(cam, testing::RandomMotion(0.1, 1.5, &rng),
+                             testing::RandomPointsInView(cam, 200, 3, 30, &rng),
+                             NoiseModel{PixelNoise::kGaussian, 1.5}, &rng);
+  for (auto* v : {&s.prev, &s.curr}) {
+    for (StereoFeature& f : *v) f.covariance /= 9.0;  // claims 0.5 px
+  }
+  auto is_out = testing::InjectGrossOutliers(&s, cam, 0.1, &rng);
+  MotionEstimate truth;
+  RejectionInput in = AtTruth(s, cam, &truth);
+  for (bool robust : {false, true}) {
+    ResidualRigidityOptions o;
+    o.test = "mahalanobis";
+    o.k_sigma = 2.0;
+    o.worst_only = false;
+    o.robust_scale = robust;
+    std::vector<std::uint8_t> mask = s.inlier;
+    ASSERT_TRUE((*MakeResidualRigidityRejector(o))->Reject(in, &mask).ok());
+    int out = 0, removed_out = 0, in_pts = 0, kept_in = 0;
+    for (std::size_t i = 0; i < mask.size(); ++i) {
+      if (is_out[i]) {
+        ++out;
+        removed_out += mask[i] ? 0 : 1;
+      } else {
+        ++in_pts;
+        kept_in += mask[i] ? 1 : 0;
+      }
+    }
+    std::cout << "[residual_rigidity] 3x understated noise, robust_scale " << robust
+              << ": outliers removed " << removed_out << "/" << out << ", inliers kept "
+              << kept_in << "/" << in_pts << "\n";
+    EXPECT_EQ(removed_out, out);
+    if (robust) {
+      EXPECT_GE(kept_in, 0.75 * in_pts);
+    } else {
+      EXPECT_LT(kept_in, 0.5 * in_pts);
+    }
+  }
 }
 
 }  // namespace

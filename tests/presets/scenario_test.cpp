@@ -155,7 +155,7 @@ TEST_P(ScenarioPiece, NoConfidentWrongMotionAndRecovers) {
 
 INSTANTIATE_TEST_SUITE_P(
     Issue12, ScenarioPiece,
-    ::testing::Values(Case{"best", "town", ""}, Case{"best", "town_nuisance", "FAST+BRIEF under 3 px blur: 4 wrong successes at the corner, worst 1.2 deg (docs/results.md, issue 12)"},
+    ::testing::Values(Case{"best", "town", ""}, Case{"best", "town_nuisance", "FAST+BRIEF under 3 px blur: 3 wrong successes at the corner, worst 1.2 deg (docs/results.md, issue 12; 4 before session 8)"},
                       Case{"best", "highway", ""}, Case{"best", "rover", ""},
                       Case{"best", "handheld", ""}, Case{"jpl", "town", ""},
                       Case{"jpl", "town_nuisance", ""}, Case{"jpl", "highway", ""},

@@ -73,6 +73,14 @@ struct LmCloudOptions {
   double max_relative_depth_error = 0.5;
   double max_rotation_sigma = 0.1;
   double max_translation_sigma = 1.0;
+  /// "residual" (the classical s^2 (J^T J)^-1 above) or "sandwich" (issue 16,
+  /// not in the thesis; rotation_translation mode only, else "residual"): at
+  /// least that and at least the cluster-robust covariance (J^T J)^-1
+  /// (sum_i g_i g_i^T) (J^T J)^-1 of the points' gradients g_i = J_i^T r_i in
+  /// every direction (src/geometry/robust_covariance.h), so that model error
+  /// concentrated on some points, or larger than the weights say on
+  /// influential ones, shows in the covariance.
+  std::string covariance_scaling = "residual";
 
   template <class V>
   void ForEachField(V& v) {
@@ -86,6 +94,7 @@ struct LmCloudOptions {
     v("max_relative_depth_error", max_relative_depth_error);
     v("max_rotation_sigma", max_rotation_sigma);
     v("max_translation_sigma", max_translation_sigma);
+    v("covariance_scaling", covariance_scaling);
   }
   Status Validate() const {
     VO_VALIDATE(mode == "rotation_translation" || mode == "translation" || mode == "rotation",
@@ -102,6 +111,8 @@ struct LmCloudOptions {
                 max_relative_depth_error);
     VO_VALIDATE(max_rotation_sigma >= 0.0, "max_rotation_sigma", max_rotation_sigma);
     VO_VALIDATE(max_translation_sigma >= 0.0, "max_translation_sigma", max_translation_sigma);
+    VO_VALIDATE(covariance_scaling == "residual" || covariance_scaling == "sandwich",
+                "covariance_scaling", covariance_scaling);
     return OkStatus();
   }
 };

@@ -75,7 +75,12 @@ struct MlOptions {
   /// "residual": Sigma_M times the a posteriori variance factor
   /// max(1, cost / redundancy), so that errors the input covariances do not
   /// model (patch warp, aliasing, calibration) still show in Sigma_M when they
-  /// show in the residuals (not in the seeds).
+  /// show in the residuals (not in the seeds). "sandwich": that, and at
+  /// least the cluster-robust covariance H^-1 (sum_i s_i s_i^T) H^-1 of the
+  /// points' scores s_i in every direction (issue 16; src/geometry/
+  /// robust_covariance.h): model error that is larger on some points than on
+  /// others, or correlated within one point's observations, shows in it where
+  /// a single variance factor averages it away.
   std::string covariance_scaling = "none";
 
   template <class V>
@@ -96,7 +101,8 @@ struct MlOptions {
   }
   Status Validate() const {
     VO_VALIDATE(residual == "3d" || residual == "reprojection", "residual", residual);
-    VO_VALIDATE(covariance_scaling == "none" || covariance_scaling == "residual",
+    VO_VALIDATE(covariance_scaling == "none" || covariance_scaling == "residual" ||
+                    covariance_scaling == "sandwich",
                 "covariance_scaling", covariance_scaling);
     VO_VALIDATE(max_iterations >= 1, "max_iterations", max_iterations);
     VO_VALIDATE(convergence_threshold > 0.0, "convergence_threshold", convergence_threshold);

@@ -38,6 +38,14 @@ struct ResidualRigidityOptions {
   double min_variance_fraction = 0.1;
   /// Never leave fewer than this many inliers, >= 0.
   int min_inliers = 3;
+  /// Not in the seeds (issue 16, session 8): scale K by max(1, m / m0), m the
+  /// median score of this call's points and m0 the median of the score for
+  /// correctly modelled Gaussian errors (mahalanobis: sqrt of chi^2_3's
+  /// median 2.366 = 1.538; per_axis: the median of the largest of three
+  /// |N(0,1)|, 1.394). On a frame whose errors are all larger than the
+  /// covariances say (blur, noise) the test then removes the points that
+  /// stand out from that frame's own scatter instead of most of the frame.
+  bool robust_scale = false;
 
   template <class V>
   void ForEachField(V& v) {
@@ -47,6 +55,7 @@ struct ResidualRigidityOptions {
     v("subtract_motion", subtract_motion);
     v("min_variance_fraction", min_variance_fraction);
     v("min_inliers", min_inliers);
+    v("robust_scale", robust_scale);
   }
   Status Validate() const {
     VO_VALIDATE(k_sigma > 0.0, "k_sigma", k_sigma);
