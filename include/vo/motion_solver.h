@@ -67,6 +67,12 @@ class MotionSolver : public Stage {
   Status Solve(const MotionProblem& problem, MotionEstimate* out);
   /// Where this solver's residuals live; fixed when the solver is created.
   virtual ResidualSpace residual_space() const = 0;
+  /// True when the solver refines problem.initial (when one is given) rather
+  /// than solving from scratch (ml, lm_cloud; not the closed-form schonemann).
+  /// On a refit after kAfterFit rejection the pipeline then starts the chain
+  /// at the first such solver, from the previous fit of the same frame,
+  /// instead of re-running the seed solvers before it.
+  virtual bool refines_initial() const { return false; }
 
  private:
   virtual Status DoSolve(const MotionProblem& problem, MotionEstimate* out) = 0;

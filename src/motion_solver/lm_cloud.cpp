@@ -104,6 +104,7 @@ class LmCloudSolver final : public MotionSolver {
   explicit LmCloudSolver(const LmCloudOptions& options) : options_(options) {}
   std::string name() const override { return "lm_cloud"; }
   ResidualSpace residual_space() const override { return ResidualSpace::kPoints3d; }
+  bool refines_initial() const override { return true; }
   void WriteOptions(cv::FileStorage* fs) const override { vo::WriteOptions(options_, fs); }
 
  private:

@@ -84,6 +84,7 @@ class MlSolverImpl final : public MlSolver {
   ResidualSpace residual_space() const override {
     return options_.residual == "reprojection" ? ResidualSpace::kImage : ResidualSpace::kPoints3d;
   }
+  bool refines_initial() const override { return true; }
   double disparity_offset() const override { return has_pending_ ? pending_delta_ : delta_; }
   double disparity_offset_sigma() const override {
     return 1.0 / std::sqrt(has_pending_ ? pending_info_ : delta_info_);

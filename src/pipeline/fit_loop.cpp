@@ -17,11 +17,23 @@ int CountInliers(const std::vector<std::uint8_t>& inlier) {
 
 Status SolveChain(const std::vector<std::unique_ptr<MotionSolver>>& solvers,
                   const FitProblem& problem, MotionEstimate* estimate,
-                  std::vector<StageSummary>* summaries) {
+                  std::vector<StageSummary>* summaries, const MotionEstimate* warm_start) {
   MotionEstimate previous;
   bool have_previous = false;
   const bool refit = problem.solves != nullptr && (*problem.solves)++ > 0;
-  for (const auto& solver : solvers) {
+  std::size_t first = 0;
+  if (warm_start != nullptr && warm_start->success) {
+    for (std::size_t k = 0; k < solvers.size(); ++k) {
+      if (solvers[k]->refines_initial()) {
+        first = k;
+        previous = *warm_start;
+        have_previous = true;
+        break;
+      }
+    }
+  }
+  for (std::size_t k = first; k < solvers.size(); ++k) {
+    const auto& solver = solvers[k];
     MotionProblem mp;
     mp.prev = problem.P;
     mp.curr = problem.Q;
@@ -73,7 +85,8 @@ Status FitWithRefits(const std::vector<std::unique_ptr<MotionSolver>>& solvers,
       changed = changed || CountInliers(inlier) != before;
     }
     if (!changed) break;
-    VO_RETURN_IF_ERROR(SolveChain(solvers, problem, estimate, summaries));
+    const MotionEstimate last = *estimate;
+    VO_RETURN_IF_ERROR(SolveChain(solvers, problem, estimate, summaries, &last));
   }
   return OkStatus();
 }

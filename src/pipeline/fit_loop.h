@@ -31,9 +31,14 @@ struct FitProblem {
 
 /// Runs the chain once; a non-OK Status carries the failure reason ("motion_solver
 /// <name>: <why>"), an error of the solver or a non-finite answer.
+/// Runs the solver chain, each solver seeded by the one before. With a
+/// successful `warm_start` (the frame's previous fit, on a refit) the chain
+/// starts at the first solver that refines_initial(), seeded by it; without
+/// such a solver, or without warm_start, it runs whole.
 Status SolveChain(const std::vector<std::unique_ptr<MotionSolver>>& solvers,
                   const FitProblem& problem, MotionEstimate* estimate,
-                  std::vector<StageSummary>* summaries);
+                  std::vector<StageSummary>* summaries,
+                  const MotionEstimate* warm_start = nullptr);
 
 /// Solve, then reject on residuals and refit while the inliers change.
 Status FitWithRefits(const std::vector<std::unique_ptr<MotionSolver>>& solvers,
