@@ -101,7 +101,8 @@ class MlSolverImpl final : public MlSolver {
 
   // Both return false with *reason on failure; on success R, T are refined and
   // *H_motion is the (reduced) motion information at the solution.
-  // *robust: the fit's sandwich covariance (covariance_scaling "sandwich").
+  // *robust (null unless covariance_scaling is "sandwich"): the fit's sandwich
+  // covariance, computed only when asked for.
   bool Refine3d(const motion3d::PointPairs& pairs, Eigen::Matrix3d* R, Eigen::Vector3d* T,
                 Matrix6d* H_motion, RobustFit* robust, double* cost, int* iterations,
                 std::string* reason) const;
@@ -204,21 +205,17 @@ bool MlSolverImpl::Refine3d(const motion3d::PointPairs& pairs, Eigen::Matrix3d* 
     }
   }
   Vector6d g;
-  if (!motion3d::MatthiesNormalEquations(pairs, *R, *T, H_motion, &g, cost)) {
+  std::vector<Vector6d> scores;
+  if (!motion3d::MatthiesNormalEquations(pairs, *R, *T, H_motion, &g, cost,
+                                         robust != nullptr ? &scores : nullptr)) {
     *reason = "non-finite normal equations at the solution";
     return false;
   }
-  // Each pair's score J^T W e (J, W as in MatthiesNormalEquations).
-  SandwichMeat<6> meat;
-  for (int i = 0; i < pairs.size(); ++i) {
-    const Eigen::Vector3d RP = *R * pairs.P[i];
-    const Eigen::Matrix3d C = pairs.Sigma_Q[i] + *R * pairs.Sigma_P[i] * R->transpose();
-    Eigen::Matrix<double, 3, 6> J;
-    J.leftCols<3>() = Skew(RP);
-    J.rightCols<3>() = -Eigen::Matrix3d::Identity();
-    meat.Add(J.transpose() * C.llt().solve(pairs.Q[i] - RP - *T));
+  if (robust != nullptr) {
+    SandwichMeat<6> meat;
+    for (const Vector6d& s : scores) meat.Add(s);
+    robust->valid = SandwichCovariance<6>(*H_motion, meat, &robust->covariance);
   }
-  robust->valid = SandwichCovariance<6>(*H_motion, meat, &robust->covariance);
   return true;
 }
 
@@ -444,8 +441,9 @@ bool MlSolverImpl::RefineReprojection(const MotionProblem& problem,
     }
   }
   SandwichMeat<6> meat;
-  ReprojNormal(cam, pts, *R, *T, X, H_motion, &b, &Hmx, &Hxx_inv, &gx, &meat);
-  robust->valid = SandwichCovariance<6>(*H_motion, meat, &robust->covariance);
+  ReprojNormal(cam, pts, *R, *T, X, H_motion, &b, &Hmx, &Hxx_inv, &gx,
+               robust != nullptr ? &meat : nullptr);
+  if (robust != nullptr) robust->valid = SandwichCovariance<6>(*H_motion, meat, &robust->covariance);
   *cost = CostReproj(cam, pts, *R, *T, X);
   return H_motion->allFinite() && std::isfinite(*cost);
 }
@@ -584,8 +582,9 @@ bool MlSolverImpl::RefineReprojectionOffset(const MotionProblem& problem,
     }
   }
   SandwichMeat<7> meat;
-  ReprojNormalOffset(cam, pts, *R, *T, X, *delta, &S, &b, &Hmx, &Hxx_inv, &gx, &meat);
-  {
+  ReprojNormalOffset(cam, pts, *R, *T, X, *delta, &S, &b, &Hmx, &Hxx_inv, &gx,
+                     robust != nullptr ? &meat : nullptr);
+  if (robust != nullptr) {
     // The prior on delta enters bread and meat with its own (model) information;
     // the motion block of the 7x7 sandwich has delta marginalised.
     Matrix7d bread = S;
@@ -651,6 +650,7 @@ Status MlSolverImpl::DoSolve(const MotionProblem& problem, MotionEstimate* out) 
 
   Matrix6d H;
   RobustFit robust;
+  RobustFit* const want_robust = options_.covariance_scaling == "sandwich" ? &robust : nullptr;
   double cost = 0.0;
   int iterations = 0;
   bool ok = false;
@@ -665,8 +665,8 @@ Status MlSolverImpl::DoSolve(const MotionProblem& problem, MotionEstimate* out) 
       has_pending_ = false;
     }
     double delta = delta_, frame_info = 0.0;
-    ok = RefineReprojectionOffset(problem, pairs, &R, &T, &delta, &H, &robust, &frame_info,
-                                  &cost, &iterations, &reason);
+    ok = RefineReprojectionOffset(problem, pairs, &R, &T, &delta, &H, want_robust,
+                                  &frame_info, &cost, &iterations, &reason);
     if (ok) {
       const double s = options_.disparity_offset_min_sigma;
       has_pending_ = true;
@@ -676,8 +676,8 @@ Status MlSolverImpl::DoSolve(const MotionProblem& problem, MotionEstimate* out) 
     }
   } else {
     ok = options_.residual == "3d"
-             ? Refine3d(pairs, &R, &T, &H, &robust, &cost, &iterations, &reason)
-             : RefineReprojection(problem, pairs, &R, &T, &H, &robust, &cost, &iterations,
+             ? Refine3d(pairs, &R, &T, &H, want_robust, &cost, &iterations, &reason)
+             : RefineReprojection(problem, pairs, &R, &T, &H, want_robust, &cost, &iterations,
                                   &reason);
   }
   out->iterations = iterations;
@@ -700,7 +700,7 @@ Status MlSolverImpl::DoSolve(const MotionProblem& problem, MotionEstimate* out) 
       cov *= std::max(1.0, cost / redundancy);
     }
   }
-  if (options_.covariance_scaling == "sandwich" && robust.valid) {
+  if (robust.valid) {
     // Never below the scaled classical covariance, in any direction.
     const Matrix6d A = motion3d::MatthiesToRightPerturbation(T);
     cov = UpperEnvelope<Matrix6d>(cov, A * robust.covariance * A.transpose());

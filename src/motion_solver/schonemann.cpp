@@ -160,10 +160,11 @@ bool WeightedAbsoluteOrientation(const std::vector<Eigen::Vector3d>& P,
 
 bool MatthiesNormalEquations(const PointPairs& pairs, const Eigen::Matrix3d& R,
                              const Eigen::Vector3d& T, Matrix6d* H, Vector6d* g,
-                             double* cost) {
+                             double* cost, std::vector<Vector6d>* scores) {
   H->setZero();
   g->setZero();
   *cost = 0.0;
+  if (scores != nullptr) scores->clear();
   for (int i = 0; i < pairs.size(); ++i) {
     const Eigen::Vector3d RP = R * pairs.P[i];
     const Eigen::Vector3d e = pairs.Q[i] - RP - T;
@@ -177,7 +178,9 @@ bool MatthiesNormalEquations(const PointPairs& pairs, const Eigen::Matrix3d& R,
     J.rightCols<3>() = -Eigen::Matrix3d::Identity();
     const Eigen::Matrix<double, 6, 3> JtW = J.transpose() * W;
     *H += JtW * J;
-    *g += JtW * e;
+    const Vector6d score = JtW * e;
+    *g += score;
+    if (scores != nullptr) scores->push_back(score);
     *cost += e.dot(W * e);
   }
   return H->allFinite() && g->allFinite() && std::isfinite(*cost);

@@ -29,12 +29,12 @@ struct FitProblem {
   int* solves = nullptr;  ///< chain solves of this frame so far (refit flag), counted up; may be null
 };
 
-/// Runs the chain once; a non-OK Status carries the failure reason ("motion_solver
-/// <name>: <why>"), an error of the solver or a non-finite answer.
-/// Runs the solver chain, each solver seeded by the one before. With a
-/// successful `warm_start` (the frame's previous fit, on a refit) the chain
-/// starts at the first solver that refines_initial(), seeded by it; without
-/// such a solver, or without warm_start, it runs whole.
+/// Runs the chain once, each solver seeded by the one before; a non-OK Status
+/// carries the failure reason ("motion_solver <name>: <why>"), an error of the
+/// solver or a non-finite answer. With a successful `warm_start` (the frame's
+/// previous fit, on a refit) the chain starts at the first solver that
+/// refines_initial(), seeded by it; without such a solver, or without
+/// warm_start, it runs whole.
 Status SolveChain(const std::vector<std::unique_ptr<MotionSolver>>& solvers,
                   const FitProblem& problem, MotionEstimate* estimate,
                   std::vector<StageSummary>* summaries,

@@ -113,10 +113,11 @@ bool WeightedAbsoluteOrientation(const std::vector<Eigen::Vector3d>& P,
 ///   e(dtheta, dT) ~ e0 + [R0 P]x dtheta - dT, so J = [ [R0 P]x , -I ] (3x6),
 ///   H = sum J^T W J, g = sum J^T W e0, cost = sum e0^T W e0.
 /// The GN step solves H [dtheta; dT] = -g. Returns false when a W is not
-/// computable.
+/// computable. `scores` (may be null) receives each pair's J^T W e0, whose
+/// sum is g.
 bool MatthiesNormalEquations(const PointPairs& pairs, const Eigen::Matrix3d& R,
                              const Eigen::Vector3d& T, Matrix6d* H, Vector6d* g,
-                             double* cost);
+                             double* cost, std::vector<Vector6d>* scores = nullptr);
 
 /// The linear map from Matthies' perturbation [dtheta; dT] of T_curr_prev = (R, T)
 /// (R_true = Exp(dtheta) R, T_true = T + dT) to the types.h perturbation
