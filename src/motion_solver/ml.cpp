@@ -108,14 +108,16 @@ class MlSolverImpl final : public MlSolver {
                 std::string* reason) const;
   bool RefineReprojection(const MotionProblem& problem, const motion3d::PointPairs& pairs,
                           Eigen::Matrix3d* R, Eigen::Vector3d* T, Matrix6d* H_motion,
-                          RobustFit* robust, double* cost, int* iterations,
+                          RobustFit* robust, double* cost, int* iterations, int* dropped,
                           std::string* reason) const;
+  // *dropped: points that left the reprojection problem (DropEscapedPoints).
   // The same with the disparity offset as a 7th parameter (ml.h); *delta in/out,
   // *frame_info = this frame's information on delta (px^-2).
   bool RefineReprojectionOffset(const MotionProblem& problem, const motion3d::PointPairs& pairs,
                                 Eigen::Matrix3d* R, Eigen::Vector3d* T, double* delta,
                                 Matrix6d* H_motion, RobustFit* robust, double* frame_info,
-                                double* cost, int* iterations, std::string* reason) const;
+                                double* cost, int* iterations, int* dropped,
+                                std::string* reason) const;
 
   double StepSize(const Vector6d& d, const Eigen::Vector3d& T) const {
     // Doc 6.5 p.28: change in Theta (radians) plus fractional change in T.
@@ -282,6 +284,40 @@ Eigen::Vector3d UpdatedPoint(const Eigen::Vector3d& X, const Eigen::Vector3d& dx
   return X;
 }
 
+// A point whose Gauss-Newton update would take it behind a camera (or past
+// infinity: its depth beyond a disparity of 1e-3 px) has no finite optimum for
+// this motion: its observations disagree with every nearby motion, and the
+// reduced step, which assumes the point moves, no longer descends once it is
+// held (session 9, issue 12: highway seeds 2 and 3, a 4 px-disparity point at
+// 97 m walked to a depth of 1e28 m and every later step was reported as
+// "diverging"). Such points leave the problem; returns how many left.
+template <int K>
+int DropEscapedPoints(const StereoCamera& cam, const Eigen::Matrix<double, K, 1>& d,
+                      const Eigen::Matrix3d& R, const Eigen::Vector3d& T,
+                      std::vector<ReprojPoint>* pts, std::vector<Eigen::Vector3d>* X,
+                      const std::vector<Eigen::Matrix<double, K, 3>>& Hmx,
+                      const std::vector<Eigen::Matrix3d>& Hxx_inv,
+                      const std::vector<Eigen::Vector3d>& gx) {
+  const double max_depth = cam.fx * std::abs(cam.baseline) / 1e-3;
+  const Eigen::Matrix3d R1 = NearestRotation(ExpSO3(d.template head<3>()) * R);
+  const Eigen::Vector3d T1 = T + d.template segment<3>(3);
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < X->size(); ++i) {
+    const Eigen::Vector3d& Xi = (*X)[i];
+    const Eigen::Vector3d dx = Hxx_inv[i] * (gx[i] + Hmx[i].transpose() * d);
+    const bool escaped = !(Xi.z() < max_depth) ||
+                         (dx.allFinite() && !dx.isZero(0.0) && UpdatedPoint(Xi, dx, R1, T1) == Xi);
+    if (escaped) continue;
+    (*pts)[kept] = (*pts)[i];
+    (*X)[kept] = Xi;
+    ++kept;
+  }
+  const int dropped = static_cast<int>(X->size() - kept);
+  pts->resize(kept);
+  X->resize(kept);
+  return dropped;
+}
+
 double CostReproj(const StereoCamera& cam, const std::vector<ReprojPoint>& pts,
                   const Eigen::Matrix3d& R, const Eigen::Vector3d& T,
                   const std::vector<Eigen::Vector3d>& X) {
@@ -377,7 +413,8 @@ void ReprojNormal(const StereoCamera& cam, const std::vector<ReprojPoint>& pts,
 bool MlSolverImpl::RefineReprojection(const MotionProblem& problem,
                                   const motion3d::PointPairs& pairs, Eigen::Matrix3d* R,
                                   Eigen::Vector3d* T, Matrix6d* H_motion, RobustFit* robust,
-                                  double* cost, int* iterations, std::string* reason) const {
+                                  double* cost, int* iterations, int* dropped,
+                                  std::string* reason) const {
   const StereoCamera& cam = *problem.camera;
   std::vector<ReprojPoint> pts;
   std::vector<Eigen::Vector3d> X;
@@ -421,6 +458,13 @@ bool MlSolverImpl::RefineReprojection(const MotionProblem& problem,
     }
     if (!(c1 <= c0 * (1.0 + 1e-12) + 1e-300)) {
       if (StepSize(d, *T) < kRoundingFloorStep || FlatToRounding(c0, c1, StepSize(d, *T))) break;
+      const int gone = DropEscapedPoints<6>(cam, d, *R, *T, &pts, &X, Hmx, Hxx_inv, gx);
+      if (gone > 0 && static_cast<int>(X.size()) >= options_.min_points &&
+          it < options_.max_iterations) {
+        *dropped += gone;
+        X1.resize(X.size());
+        continue;
+      }
       std::ostringstream os;
       os.precision(10);
       os << "reprojection cost does not decrease (diverging): cost " << c0 << " -> " << c1
@@ -506,7 +550,8 @@ bool MlSolverImpl::RefineReprojectionOffset(const MotionProblem& problem,
                                         const motion3d::PointPairs& pairs, Eigen::Matrix3d* R,
                                         Eigen::Vector3d* T, double* delta, Matrix6d* H_motion,
                                         RobustFit* robust, double* frame_info, double* cost,
-                                        int* iterations, std::string* reason) const {
+                                        int* iterations, int* dropped,
+                                        std::string* reason) const {
   const StereoCamera& cam = *problem.camera;
   const double prior_mean = delta_, prior_info = delta_info_;
   std::vector<ReprojPoint> pts;
@@ -560,6 +605,13 @@ bool MlSolverImpl::RefineReprojectionOffset(const MotionProblem& problem,
     const Vector6d dm = d.head<6>();
     if (!(c1 <= c0 * (1.0 + 1e-12) + 1e-300)) {
       if (StepSize(dm, *T) < kRoundingFloorStep || FlatToRounding(c0, c1, StepSize(dm, *T))) break;
+      const int gone = DropEscapedPoints<7>(cam, d, *R, *T, &pts, &X, Hmx, Hxx_inv, gx);
+      if (gone > 0 && static_cast<int>(X.size()) >= options_.min_points &&
+          it < options_.max_iterations) {
+        *dropped += gone;
+        X1.resize(X.size());
+        continue;
+      }
       std::ostringstream os;
       os.precision(10);
       os << "reprojection cost does not decrease (diverging): cost " << c0 << " -> " << c1
@@ -652,7 +704,7 @@ Status MlSolverImpl::DoSolve(const MotionProblem& problem, MotionEstimate* out) 
   RobustFit robust;
   RobustFit* const want_robust = options_.covariance_scaling == "sandwich" ? &robust : nullptr;
   double cost = 0.0;
-  int iterations = 0;
+  int iterations = 0, dropped = 0;
   bool ok = false;
   if (options_.estimate_disparity_offset) {
     // One frame's solves (chain, refits, re-tracks) share frame_sequence;
@@ -666,7 +718,7 @@ Status MlSolverImpl::DoSolve(const MotionProblem& problem, MotionEstimate* out) 
     }
     double delta = delta_, frame_info = 0.0;
     ok = RefineReprojectionOffset(problem, pairs, &R, &T, &delta, &H, want_robust,
-                                  &frame_info, &cost, &iterations, &reason);
+                                  &frame_info, &cost, &iterations, &dropped, &reason);
     if (ok) {
       const double s = options_.disparity_offset_min_sigma;
       has_pending_ = true;
@@ -678,9 +730,10 @@ Status MlSolverImpl::DoSolve(const MotionProblem& problem, MotionEstimate* out) 
     ok = options_.residual == "3d"
              ? Refine3d(pairs, &R, &T, &H, want_robust, &cost, &iterations, &reason)
              : RefineReprojection(problem, pairs, &R, &T, &H, want_robust, &cost, &iterations,
-                                  &reason);
+                                  &dropped, &reason);
   }
   out->iterations = iterations;
+  out->num_inliers -= dropped;
   if (!ok) return fail(reason);
   if (!R.allFinite() || !T.allFinite()) return fail("non-finite motion");
   Matrix6d cov;

@@ -279,5 +279,61 @@ TEST(Ml, EstimatesDisparityOffsetOverASequence) {
   }
 }
 
+// A point whose two frames cannot be explained at any finite depth (a
+// 4 px-disparity point at ~97 m that moves 18 px towards the image centre
+// while the car drives 2.7 m forward) walks off to infinity during the
+// reprojection fit; once held there it stopped every later step from
+// descending, and the frame failed as "diverging" (session 9, highway seeds 2
+// and 3). It now leaves the problem and the fit converges on the others.
+TEST(Ml, PointWithNoFiniteDepthLeavesTheProblem) {
+  const StereoCamera cam = testing::KittiLikeCamera();
+  int failed = 0, trials = 0;
+  double worst = 0.0;
+  for (const bool offset : {false, true}) {
+    for (int seed = 0; seed < 10; ++seed) {
+      std::mt19937 rng(40 + seed);
+      MlOptions o;
+      o.residual = "reprojection";
+      o.estimate_disparity_offset = offset;
+      auto solver = MakeMlSolver(o);
+      ASSERT_TRUE(solver.ok());
+      Eigen::Isometry3d T = testing::RandomMotion(0.01, 0.05, &rng);
+      T.translation().z() += 2.7;
+      NoiseModel noise;
+      noise.type = PixelNoise::kGaussian;
+      noise.magnitude = 0.3;
+      auto s = testing::MakePair(cam, T, testing::RandomPointsInView(cam, 200, 5, 60, &rng),
+                                 noise, &rng);
+      ASSERT_GT(s.prev.size(), 100u);
+      // The bad point: disparity 4 px in both frames, 18 px inward in the current one.
+      StereoFeature p = s.prev[0], c = s.curr[0];
+      p.left.uv = Eigen::Vector2d(cam.cx + 118.0, cam.cy + 15.0);
+      p.right.uv = p.left.uv - Eigen::Vector2d(4.0, 0.0);
+      c.left.uv = Eigen::Vector2d(cam.cx + 100.0, cam.cy + 12.0);
+      c.right.uv = c.left.uv - Eigen::Vector2d(4.0, 0.0);
+      for (StereoFeature* f : {&p, &c}) {
+        ASSERT_TRUE(cam.Triangulate(f->left.uv, f->right.uv, &f->p_cam));
+        const Eigen::Matrix<double, 3, 4> J =
+            testing::TriangulationJacobian(cam, f->left.uv, f->right.uv);
+        f->covariance = noise.Variance() * J * J.transpose();
+      }
+      s.prev.push_back(p);
+      s.curr.push_back(c);
+      s.inlier.push_back(1);
+      const MotionEstimate e = SolveWith(**solver, s, cam);
+      ++trials;
+      if (!e.success) {
+        ++failed;
+        ADD_FAILURE() << "offset " << offset << " seed " << seed << ": " << e.failure_reason;
+        continue;
+      }
+      worst = std::max(worst, (e.T_prev_curr.translation() - T.translation()).norm());
+    }
+  }
+  std::cout << failed << " of " << trials << " failed; worst translation error " << worst
+            << " m\n";
+  EXPECT_LT(worst, 0.05);
+}
+
 }  // namespace
 }  // namespace vo
