@@ -38,6 +38,16 @@ pipeline:
   # town_nuisance seeds 1-3; wrong successes at stops there: best 23/21/24 ->
   # 10/7/4, johansson 21/22/25 -> 3/5/4, jpl 19/17/19 -> 4/5/3.
   stationary_gate: 40
+  # world_scale_sigma (issue 16, session 9; not in the seeds): covariance_world
+  # also carries one relative scale error shared by the whole run (a rig's
+  # baseline/focal calibration, the disparity offset's error, a one-signed
+  # depth bias), which does not average out along the chain. Without it, 20
+  # seeds of drive at 2 DN gave a mean world NEES of 28-33 at frames 100-300
+  # while each run's motion NEES was 5.2-6.0 (the along-track error 5-10
+  # sigma). 0.001 chosen on seeds 1-10 (0.0005 / 0.001 / 0.0015: 8.9-11.0 /
+  # 6.7-7.2 / 5.7-6.9); seeds 11-20 and the other scenarios were not tuned on
+  # (docs/results.md "Session 9").
+  world_scale_sigma: 0.001
 detector:
   # Johansson 2.4/3.4.1 adaptive-grid FAST + BRIEF (3.5.1). 4x8 grid as in
   # johansson.yaml; 40 per cell (80 kept) instead of 25: ~270 instead of ~175

@@ -92,6 +92,13 @@ struct PipelineOptions {
   /// translation (MotionResult::stationary) and the fit's covariance plus
   /// the dropped translation's square. 0 disables (the seeds' behaviour).
   double stationary_gate = 0.0;    ///< >= 0
+  /// Model error of MotionResult::world_covariance (issue 16, not in the
+  /// seeds): the standard deviation of one relative scale error shared by
+  /// every translation of the run (calibrated baseline and focal length, a
+  /// persistent disparity offset, a one-signed depth bias), propagated
+  /// coherently along the chain (vo/geometry/world_covariance.h). 0: the
+  /// motions' errors alone, taken independent. [0, 0.5).
+  double world_scale_sigma = 0.0;
 
   template <class V>
   void ForEachField(V& v) {
@@ -109,6 +116,7 @@ struct PipelineOptions {
     v("retrack_gap_px", retrack_gap_px);
     v("max_retracks", max_retracks);
     v("stationary_gate", stationary_gate);
+    v("world_scale_sigma", world_scale_sigma);
   }
   Status Validate() const;
 };

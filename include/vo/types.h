@@ -137,6 +137,12 @@ struct MotionResult {
   bool covariance_valid = false;  ///< false: covariance is "unknown" (or a fallback's spread)
   std::string fallback;           ///< "", "prior", "constant_velocity", "identity"
   Eigen::Isometry3d T_world_curr = Eigen::Isometry3d::Identity();
+  /// Of T_world_curr (same convention): every frame's `covariance` composed
+  /// along the chain (a failed frame's fallback spread included, NaN after a
+  /// non-finite one) plus the run's common scale error
+  /// (PipelineOptions::world_scale_sigma, vo/geometry/world_covariance.h).
+  /// Zero on a first frame. Not changed by a refiner.
+  Matrix6d world_covariance = Matrix6d::Zero();
   int num_features = 0;    ///< stereo features in the current frame
   int num_matches = 0;     ///< temporal matches before outlier rejection
   int num_inliers = 0;     ///< matches used in the final fit

@@ -122,6 +122,10 @@ T_world_curr is the pose in the first frame's camera frame.)doc")
       .def_property_readonly(
           "T_world_curr", [](const MotionResult& r) { return PoseMatrix(r.T_world_curr); },
           "4x4 float64: pose of this frame in the first frame's camera frame")
+      .def_readonly("world_covariance", &MotionResult::world_covariance,
+                    "6x6 float64 Sigma of T_world_curr (same convention): the motions' "
+                    "covariances composed along the chain plus the run's common scale error "
+                    "(pipeline world_scale_sigma)")
       .def_readonly("features", &MotionResult::num_features, "stereo features in this frame")
       .def_readonly("matches", &MotionResult::num_matches, "temporal matches before rejection")
       .def_readonly("inliers", &MotionResult::num_inliers, "matches used in the final fit")

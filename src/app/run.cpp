@@ -34,7 +34,7 @@ struct RunWriters {
     if (!kitti) return OkStatus();
     VO_RETURN_IF_ERROR(kitti->Append(t, r.T_world_curr));
     VO_RETURN_IF_ERROR(tum->Append(t, r.T_world_curr));
-    VO_RETURN_IF_ERROR(covariance->Append(r.T_prev_curr, r.covariance));
+    VO_RETURN_IF_ERROR(covariance->Append(r.covariance, r.world_covariance));
     return stats->Append(r, prior.valid && !prior.rotation_only ? &prior : nullptr);
   }
   void Close() {
@@ -143,13 +143,16 @@ void AppendMotionNees(const std::vector<Eigen::Isometry3d>& gt, const Covariance
 }
 
 // The result recorded for a frame that could not be used: failed, the last
-// pose held, no stage ran.
-MotionResult UnusableFrame(int i, const std::string& reason, const Eigen::Isometry3d& T_world_last) {
+// pose and its covariance held, no stage ran (the next frame's motion spans
+// the gap).
+MotionResult UnusableFrame(int i, const std::string& reason, const Eigen::Isometry3d& T_world_last,
+                           const Matrix6d& world_covariance_last) {
   MotionResult r;
   r.frame_index = i;
   r.success = false;
   r.failure_reason = std::string(kUnusableFramePrefix) + reason;
   r.T_world_curr = T_world_last;
+  r.world_covariance = world_covariance_last;
   return r;
 }
 
@@ -169,6 +172,7 @@ struct LoopState {
   double total_ms = 0.0;
   long inliers = 0;
   CovarianceLog covariances;
+  Matrix6d world_covariance = Matrix6d::Zero();  // of the last usable frame
   std::unordered_map<std::int64_t, std::size_t> row_of_index;  // StereoFrame::index -> row
 };
 
@@ -209,9 +213,10 @@ void RunFrames(const RunOptions& o, const SequenceSource& src, const RunCallback
         break;
       }
       warn(where + r.status().message() + " (skipped)");
-      r = UnusableFrame(i, r.status().message(), summary->T_world_cam.empty()
-                                                     ? Eigen::Isometry3d::Identity()
-                                                     : summary->T_world_cam.back());
+      r = UnusableFrame(i, r.status().message(),
+                        summary->T_world_cam.empty() ? Eigen::Isometry3d::Identity()
+                                                     : summary->T_world_cam.back(),
+                        st->world_covariance);
       ++summary->unusable;
     } else {
       if (st->processed > 0) {
@@ -226,6 +231,7 @@ void RunFrames(const RunOptions& o, const SequenceSource& src, const RunCallback
       }
       ++st->processed;
       st->last_used = i;
+      st->world_covariance = r->world_covariance;
     }
     RecordPoses(*r, usable, st, summary);
     if (!r->success) ++summary->failed;

@@ -64,15 +64,15 @@ StatusOr<std::unique_ptr<CovarianceWriter>> CovarianceWriter::Open(const std::st
   return std::unique_ptr<CovarianceWriter>(new CovarianceWriter(m, w, motion_path, world_path));
 }
 
-Status CovarianceWriter::Append(const Eigen::Isometry3d& T_prev_curr, const Matrix6d& covariance) {
+Status CovarianceWriter::Append(const Matrix6d& covariance, const Matrix6d& world_covariance) {
   if (!motion_ || !world_) return FailedPreconditionError(motion_path_ + ": writer is closed");
-  Matrix6d motion = Matrix6d::Zero();
+  Matrix6d motion = Matrix6d::Zero(), world = Matrix6d::Zero();
   if (count_ > 0) {
     motion = covariance.allFinite() ? covariance : Matrix6d::Constant(std::nan(""));
-    world_cov_ = ComposeCovariance(world_cov_, T_prev_curr, motion);
+    world = world_covariance;
   }
   const std::string m = FormatCovarianceLine(count_, motion);
-  const std::string w = FormatCovarianceLine(count_, world_cov_);
+  const std::string w = FormatCovarianceLine(count_, world);
   ++count_;
   if (std::fputs(m.c_str(), motion_) < 0 || std::fflush(motion_) != 0) {
     return DataLossError(motion_path_ + ": write failed");

@@ -16,6 +16,7 @@
 #include "pipeline/stereo_order.h"
 #include "pipeline/track_store.h"
 #include "vo/geometry/so3.h"
+#include "vo/geometry/world_covariance.h"
 #include "vo/plugin.h"
 #include "vo/refiner/none.h"
 #include "vo/registry.h"
@@ -37,6 +38,8 @@ Status PipelineOptions::Validate() const {
   VO_VALIDATE(max_retracks >= 0 && max_retracks <= 5, "max_retracks", max_retracks);
   VO_VALIDATE(stationary_gate >= 0.0 && std::isfinite(stationary_gate), "stationary_gate",
               stationary_gate);
+  VO_VALIDATE(world_scale_sigma >= 0.0 && world_scale_sigma < 0.5, "world_scale_sigma",
+              world_scale_sigma);
   return OkStatus();
 }
 
@@ -122,6 +125,7 @@ struct Pipeline::Impl {
   std::int64_t frame_sequence = -1;
   int solves_this_frame = 0;
   Eigen::Isometry3d T_world_curr = Eigen::Isometry3d::Identity();
+  WorldCovarianceChain world_covariance;
 
   // Per-frame working state (members so their buffers are reused).
   struct FrameWork {
@@ -180,6 +184,7 @@ struct Pipeline::Impl {
     last_success = false;
     frame_sequence = -1;
     T_world_curr.setIdentity();
+    world_covariance.Reset();
     predictor.Reset();
     for (auto& s : solvers) s->Reset();
     refiner->Reset();
@@ -527,6 +532,8 @@ void Pipeline::Impl::Integrate(MotionResult* result, internal::Clock::time_point
   // Keep the rotation exactly orthonormal over long runs.
   T_world_curr.linear() = NearestRotation(T_world_curr.linear());
   result->T_world_curr = T_world_curr;
+  world_covariance.Append(result->T_prev_curr, result->covariance);
+  result->world_covariance = world_covariance.covariance();
   RunBackEnd(result);
   result->total_ms = internal::MsSince(t_frame);
   for (internal::HeadFrontEnd& h : heads) h.EndFrame();
@@ -608,6 +615,7 @@ MotionResult Pipeline::Impl::Duplicate(const StereoFrame& frame,
   dup.success = true;
   dup.covariance_valid = false;
   dup.T_world_curr = T_world_curr;
+  dup.world_covariance = world_covariance.covariance();
   dup.total_ms = internal::MsSince(t_frame);
   return dup;
 }
@@ -921,6 +929,7 @@ StatusOr<Pipeline> PipelineBuilder::Build() {
   }
   auto impl = std::make_unique<Pipeline::Impl>();
   impl->options = s.options;
+  impl->world_covariance = WorldCovarianceChain(s.options.world_scale_sigma);
   impl->solvers = std::move(s.solvers);
   impl->refiner = std::move(s.refiner);
   impl->tracks.Configure(impl->refiner->window_frames());

@@ -114,6 +114,12 @@ def test_motion_result_fields(kitti06):
     assert r.frame_index == 1 and r.inliers > 20 and r.failure_reason == ""
     assert r.T_prev_curr.shape == (4, 4) and r.T_prev_curr.dtype == np.float64
     assert r.covariance.shape == (6, 6) and r.covariance_valid
+    np.testing.assert_array_equal(first.world_covariance, np.zeros((6, 6)))
+    # One motion from the first frame: its own covariance plus best.yaml's
+    # common scale error (world_scale_sigma) along the step, never less.
+    assert r.world_covariance.shape == (6, 6)
+    assert np.all(np.linalg.eigvalsh(r.world_covariance - r.covariance) > -1e-15)
+    assert r.world_covariance[5, 5] > r.covariance[5, 5]
     assert 0.5 < r.T_prev_curr[2, 3] < 1.5  # KITTI-06 drives forward ~1 m per frame
     assert set(r.stages) == {"tracker", "detector", "stereo_matcher", "outlier_rejector",
                              "motion_solver"}

@@ -12,13 +12,17 @@
 namespace vo {
 namespace testing {
 
-inline StatusOr<Pipeline> BuildPreset(const std::string& preset, const StereoCamera& camera) {
-  VO_ASSIGN_OR_RETURN(ConfigNode root,
-                      ConfigNode::LoadFile(std::string(VO_SOURCE_DIR) + "/configs/" + preset + ".yaml"));
+inline StatusOr<Pipeline> BuildFromConfig(const ConfigNode& root, const StereoCamera& camera) {
   PipelineBuilder b;
   VO_RETURN_IF_ERROR(b.FromConfig(root));
   b.SetCamera(camera);
   return b.Build();
+}
+
+inline StatusOr<Pipeline> BuildPreset(const std::string& preset, const StereoCamera& camera) {
+  VO_ASSIGN_OR_RETURN(ConfigNode root,
+                      ConfigNode::LoadFile(std::string(VO_SOURCE_DIR) + "/configs/" + preset + ".yaml"));
+  return BuildFromConfig(root, camera);
 }
 
 }  // namespace testing

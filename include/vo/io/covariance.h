@@ -7,7 +7,8 @@
 // perturbation, rotation block first, Sigma not Sigma^-1).
 // * covariance.txt: of each frame's T_prev_curr (frame 0: zeros).
 // * covariance_world.txt: of each frame's T_world_curr, propagated along the
-//   chain to first order (ComposeCovariance in geometry/so3.h).
+//   chain to first order with the run's common scale error
+//   (MotionResult::world_covariance, vo/geometry/world_covariance.h).
 // Lines starting with '#' and blank lines are skipped when reading.
 #pragma once
 
@@ -33,12 +34,12 @@ struct CovarianceFile {
 std::string FormatCovarianceLine(std::int64_t index, const Matrix6d& covariance);
 
 /// Writes covariance.txt and covariance_world.txt as a run goes, one line per
-/// frame (flushed, so a crash loses nothing written). Each frame's motion
-/// covariance is its MotionResult::covariance: zeros for the first frame; when
-/// the motion was not measured (covariance_valid false: a failure's fallback
-/// spread, a duplicate or an unusable frame) that value still, so the world
-/// covariance keeps growing through the gap; a non-finite one is written as
-/// nan and makes the world covariance nan from there on (unknown, not small).
+/// frame (flushed, so a crash loses nothing written): each frame's
+/// MotionResult::covariance (zeros for the first frame; when the motion was
+/// not measured, covariance_valid false, that value still: a failure's
+/// fallback spread; a non-finite one as nan) and its
+/// MotionResult::world_covariance, which the pipeline composes along the
+/// chain (vo/geometry/world_covariance.h).
 class CovarianceWriter {
  public:
   static StatusOr<std::unique_ptr<CovarianceWriter>> Open(const std::string& motion_path,
@@ -47,8 +48,8 @@ class CovarianceWriter {
   CovarianceWriter(const CovarianceWriter&) = delete;
   CovarianceWriter& operator=(const CovarianceWriter&) = delete;
 
-  /// The next frame (the first call: the first frame, motion ignored).
-  Status Append(const Eigen::Isometry3d& T_prev_curr, const Matrix6d& covariance);
+  /// The next frame (the first call: the first frame, both written as zeros).
+  Status Append(const Matrix6d& covariance, const Matrix6d& world_covariance);
   Status Close();
 
  private:
@@ -58,7 +59,6 @@ class CovarianceWriter {
   std::FILE* world_ = nullptr;
   std::string motion_path_, world_path_;
   std::int64_t count_ = 0;
-  Matrix6d world_cov_ = Matrix6d::Zero();
 };
 
 /// Reads a covariance file. Errors name "file:line": not 37 numbers, a

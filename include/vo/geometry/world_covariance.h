@@ -1,0 +1,73 @@
+// Copyright (c) 2026 The vo authors. BSD-3-Clause.
+//
+// The covariance of T_world_curr along a chain of motions (issue 16), in the
+// convention of types.h (right perturbation, [dtheta; dt]).
+//
+// Two parts:
+// * the motions' own errors, taken independent from frame to frame and
+//   composed to first order with the adjoint (ComposeCovariance, so3.h);
+// * a model error shared by every motion of a run: one relative scale error
+//   s of all translations, s ~ N(0, scale_sigma^2). Its effect on the world
+//   pose is J s with J propagated like a perturbation,
+//     J_curr = Ad(T_prev_curr^-1) J_prev + [0; R^T t]   (T_prev_curr = (R, t)),
+//   and it adds scale_sigma^2 J J^T. A stereo rig's baseline and focal length
+//   are calibrated once, a disparity offset persists over many frames, and a
+//   front end's small depth bias has one sign: errors like these do not
+//   average out along a run, so the independent part alone grows as the
+//   square root of the distance where the real error grows linearly
+//   (session 9: best on 20 seeds of drive at 2 DN, mean world NEES 28-33 at
+//   frames 100-300 with a calibrated motion NEES of 5.2-6.0 per run; the
+//   along-track error was 5-10 sigma, the other axes within 2 sigma).
+#pragma once
+
+#include <cmath>
+#include <limits>
+
+#include <Eigen/Geometry>
+
+#include "vo/geometry/so3.h"
+#include "vo/types.h"
+
+namespace vo {
+
+class WorldCovarianceChain {
+ public:
+  /// scale_sigma: standard deviation of the run's common relative scale
+  /// error (0: none, the motions' errors alone).
+  explicit WorldCovarianceChain(double scale_sigma = 0.0) : scale_sigma_(scale_sigma) {}
+
+  /// The first frame: the world pose is exact (the world is its frame).
+  void Reset() {
+    independent_.setZero();
+    scale_jacobian_.setZero();
+  }
+
+  /// Appends one motion T_prev_curr with its covariance. A non-finite
+  /// covariance makes the world covariance NaN from here on (unknown, not
+  /// small).
+  void Append(const Eigen::Isometry3d& T_prev_curr, const Matrix6d& motion_covariance) {
+    const Matrix6d motion = motion_covariance.allFinite()
+                                ? motion_covariance
+                                : Matrix6d::Constant(std::numeric_limits<double>::quiet_NaN());
+    independent_ = ComposeCovariance(independent_, T_prev_curr, motion);
+    scale_jacobian_ = Adjoint(T_prev_curr.inverse()) * scale_jacobian_;
+    scale_jacobian_.tail<3>() += T_prev_curr.linear().transpose() * T_prev_curr.translation();
+  }
+
+  /// Of T_world_curr: the independent part plus the common scale term.
+  Matrix6d covariance() const {
+    return independent_ + scale_sigma_ * scale_sigma_ * scale_jacobian_ * scale_jacobian_.transpose();
+  }
+  /// The independent part alone (ComposeCovariance along the chain).
+  const Matrix6d& independent() const { return independent_; }
+  /// d(world pose error) / d(scale error).
+  const Vector6d& scale_jacobian() const { return scale_jacobian_; }
+  double scale_sigma() const { return scale_sigma_; }
+
+ private:
+  double scale_sigma_ = 0.0;
+  Matrix6d independent_ = Matrix6d::Zero();
+  Vector6d scale_jacobian_ = Vector6d::Zero();
+};
+
+}  // namespace vo
