@@ -332,6 +332,33 @@ double CostReproj(const StereoCamera& cam, const std::vector<ReprojPoint>& pts,
   return c;
 }
 
+// An orthonormal basis of the column space of the 8x3 whitened point Jacobian
+// A (Gram-Schmidt, each column orthogonalised twice: "twice is enough" keeps
+// Q orthogonal to rounding for the conditioning of far points, whose depth
+// column is nearly a combination of the other two). A direction with no
+// length left (a rank-deficient A) gets a zero column, so that Q Q^T is the
+// projector onto A's column space. Session 9 (issue 17): Eigen's
+// HouseholderQR of a fixed 8x3 runs its generic dynamic-block code; this
+// fixed-size form gave the same projection (kitti-06 t_err to 4 digits) for a
+// third of ml's time.
+Eigen::Matrix<double, 8, 3> OrthonormalColumnBasis(const Eigen::Matrix<double, 8, 3>& A) {
+  Eigen::Matrix<double, 8, 3> Q;
+  const double tiny = 1e-12 * A.norm();
+  for (int j = 0; j < 3; ++j) {
+    Eigen::Matrix<double, 8, 1> v = A.col(j);
+    for (int pass = 0; pass < 2; ++pass) {
+      for (int i = 0; i < j; ++i) v -= Q.col(i).dot(v) * Q.col(i);
+    }
+    const double n = v.norm();
+    if (n > tiny) {
+      Q.col(j) = v / n;
+    } else {
+      Q.col(j).setZero();
+    }
+  }
+  return Q;
+}
+
 // Adds one point's contribution to the reduced (point-eliminated) system of
 // the two-frame bundle adjustment with K motion parameters: the Schur
 // complement B^T (I - A (A^T A)^-1 A^T) B and B^T (I - ...) r of the whitened
@@ -353,13 +380,6 @@ void AccumulateReducedPoint(const ReprojPoint& pt, const Matrix43d& Jp_x, const 
                             Eigen::Matrix<double, K, 1>* b, Eigen::Matrix<double, K, 3>* hmx,
                             Eigen::Matrix3d* hxx_inv, Eigen::Vector3d* g_x,
                             SandwichMeat<K>* meat) {
-  const Eigen::Matrix<double, K, 4> JcW = Jc_m.transpose() * pt.W_curr;
-  const Eigen::Matrix<double, K, 4> JpW = Jp_m.transpose() * pt.W_prev;
-  *hmx = JcW * Jc_x + JpW * Jp_x;
-  const Eigen::Matrix3d hxx =
-      Jp_x.transpose() * pt.W_prev * Jp_x + Jc_x.transpose() * pt.W_curr * Jc_x;
-  *g_x = Jp_x.transpose() * pt.W_prev * rp + Jc_x.transpose() * pt.W_curr * rc;
-  *hxx_inv = hxx.inverse();
   Eigen::Matrix<double, 8, 3> A;
   Eigen::Matrix<double, 8, K> B;
   Eigen::Matrix<double, 8, 1> r;
@@ -369,8 +389,11 @@ void AccumulateReducedPoint(const ReprojPoint& pt, const Matrix43d& Jp_x, const 
   B.template bottomRows<4>() = pt.U_curr * Jc_m;
   r.template head<4>() = pt.U_prev * rp;
   r.template tail<4>() = pt.U_curr * rc;
-  Eigen::HouseholderQR<Eigen::Matrix<double, 8, 3>> qr(A);
-  const Eigen::Matrix<double, 8, 3> Q = qr.householderQ() * Eigen::Matrix<double, 8, 3>::Identity();
+  // The normal-equation blocks from the whitened stacks (W = U^T U).
+  *hmx = B.transpose() * A;
+  *g_x = A.transpose() * r;
+  *hxx_inv = (A.transpose() * A).inverse();
+  const Eigen::Matrix<double, 8, 3> Q = OrthonormalColumnBasis(A);
   const Eigen::Matrix<double, 8, K> Bp = B - Q * (Q.transpose() * B);
   const Eigen::Matrix<double, 8, 1> rpj = r - Q * (Q.transpose() * r);
   *S += Bp.transpose() * Bp;
