@@ -19,7 +19,16 @@ pipeline:
   stationary_gate: 40
 detector:
   name: forstner
-  options: { grid_rows: 10, grid_cols: 10, max_features: 200 }
+  # min_features 100 (session 9, issue 12; not in the seeds): when the 10x10
+  # cells leave fewer than 100 features in all (highway: sky and bare road,
+  # 52-65 corners a frame), a second pass on a 20x20 grid tops up to 100.
+  # highway seed 1: 26 failed frames (12 in a row) -> 1; seeds 2 / 3
+  # 0.257 / 0.248 -> 0.189 / 0.233 %; kitti-06 0.9962 -> 0.9987 % at the same
+  # cost (its cells fill: the second pass rarely runs); town and rover
+  # unchanged to 3 digits; town_nuisance wrong successes 5/2/4 -> 6/3/4.
+  # Chosen on highway seed 1 (60 / 80 / 100 / 120 / 160: 26 / 10 / 1 / 0 / 0
+  # failed, kitti-06 0.996 / 0.996 / 0.999 / 1.056 / 1.077 %).
+  options: { grid_rows: 10, grid_cols: 10, max_features: 200, min_features: 100 }
 stereo_matcher:
   name: pyramid_correlation
   options: { levels: [ 1, 0 ] }

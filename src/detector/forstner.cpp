@@ -66,6 +66,12 @@ class ForstnerDetector final : public Detector {
   // its gradient). Returns false when ill-conditioned or the point leaves the
   // refinement window (the λmin maximum of an L corner sits ~1.5 px inside it).
   bool Refine(int c, int r, Eigen::Vector2d* uv) const;
+  // One pass of Larry's grid (Doc 6.5 p.7) over ws_.interest: the best
+  // candidate of each rows x cols cell that holds no point of *taken, strongest
+  // first, appended to out while out holds fewer than `limit` features and each
+  // is min_distance from every taken point (then taken too).
+  void SelectInGrid(const cv::Size& size, int rows, int cols, int limit,
+                    std::vector<Eigen::Vector2d>* taken, FeatureSet* out) const;
 
   ForstnerOptions options_;
   ForstnerWorkspace ws_;
@@ -97,49 +103,36 @@ bool ForstnerDetector::Refine(int c, int r, Eigen::Vector2d* uv) const {
   return true;
 }
 
-Status ForstnerDetector::DoDetect(const std::vector<cv::Mat>& pyramid, ImageSide side,
-                                  const std::vector<Feature2D>& retained, FeatureSet* out) {
-  const cv::Mat& image = pyramid[0];
+void ForstnerDetector::SelectInGrid(const cv::Size& size, int rows, int cols, int limit,
+                                    std::vector<Eigen::Vector2d>* taken, FeatureSet* out) const {
   const ForstnerOptions& o = options_;
-  // Retention range (Doc 6.5 p.9): enough retained -> skip selection.
-  int target = o.max_features;
-  if (o.retain_min > 0) {
-    if (static_cast<int>(retained.size()) >= o.retain_min) return OkStatus();
-    target = o.refill_to;
-  }
-  const int wanted = target - static_cast<int>(retained.size());
-  if (wanted <= 0) return OkStatus();
-
-  VO_RETURN_IF_ERROR(InterestImageInto(image, o, &ws_));
   const cv::Mat& interest = ws_.interest;
-
-  // Grid over the image minus the border (Doc 6.5 p.7). Slide 7 asks why Yang
-  // rounds the cell size up and then skips the last partial row/column: that
-  // leaves a strip without features. Here cell i spans [x0 + i W / n,
-  // x0 + (i+1) W / n): the remainder is spread over the cells and every pixel
-  // belongs to exactly one cell.
+  // Slide 7 asks why Yang rounds the cell size up and then skips the last
+  // partial row/column: that leaves a strip without features. Here cell i
+  // spans [x0 + i W / n, x0 + (i+1) W / n): the remainder is spread over the
+  // cells and every pixel belongs to exactly one cell.
   const int x0 = o.border, y0 = o.border;
-  const int w = image.cols - 2 * o.border, h = image.rows - 2 * o.border;
-  if (w <= 0 || h <= 0) return OkStatus();
+  const int w = size.width - 2 * o.border, h = size.height - 2 * o.border;
+  if (w <= 0 || h <= 0) return;
   auto cell_lo = [](int origin, int extent, int n, int i) {
     return origin + static_cast<int>(static_cast<long long>(i) * extent / n);
   };
-  std::vector<std::uint8_t> occupied(static_cast<std::size_t>(o.grid_rows * o.grid_cols), 0);
-  for (const Feature2D& f : retained) {
-    if (!f.uv.allFinite()) continue;
-    const long u = std::lround(f.uv.x()), v = std::lround(f.uv.y());
+  std::vector<std::uint8_t> occupied(static_cast<std::size_t>(rows * cols), 0);
+  for (const Eigen::Vector2d& t : *taken) {
+    if (!t.allFinite()) continue;
+    const long u = std::lround(t.x()), v = std::lround(t.y());
     if (u < x0 || v < y0 || u >= x0 + w || v >= y0 + h) continue;
     int cc = 0, rr = 0;  // the cells whose spans contain (u, v)
-    while (cc + 1 < o.grid_cols && u >= cell_lo(x0, w, o.grid_cols, cc + 1)) ++cc;
-    while (rr + 1 < o.grid_rows && v >= cell_lo(y0, h, o.grid_rows, rr + 1)) ++rr;
-    occupied[static_cast<std::size_t>(rr * o.grid_cols + cc)] = 1;
+    while (cc + 1 < cols && u >= cell_lo(x0, w, cols, cc + 1)) ++cc;
+    while (rr + 1 < rows && v >= cell_lo(y0, h, rows, rr + 1)) ++rr;
+    occupied[static_cast<std::size_t>(rr * cols + cc)] = 1;
   }
   std::vector<Candidate> candidates;
-  for (int ri = 0; ri < o.grid_rows; ++ri) {
-    const int r_lo = cell_lo(y0, h, o.grid_rows, ri), r_hi = cell_lo(y0, h, o.grid_rows, ri + 1);
-    for (int ci = 0; ci < o.grid_cols; ++ci) {
-      if (occupied[static_cast<std::size_t>(ri * o.grid_cols + ci)]) continue;
-      const int c_lo = cell_lo(x0, w, o.grid_cols, ci), c_hi = cell_lo(x0, w, o.grid_cols, ci + 1);
+  for (int ri = 0; ri < rows; ++ri) {
+    const int r_lo = cell_lo(y0, h, rows, ri), r_hi = cell_lo(y0, h, rows, ri + 1);
+    for (int ci = 0; ci < cols; ++ci) {
+      if (occupied[static_cast<std::size_t>(ri * cols + ci)]) continue;
+      const int c_lo = cell_lo(x0, w, cols, ci), c_hi = cell_lo(x0, w, cols, ci + 1);
       float best = 0.0f;
       int bc = -1, br = -1;
       for (int r = r_lo; r < r_hi; ++r) {
@@ -164,12 +157,10 @@ Status ForstnerDetector::DoDetect(const std::vector<cv::Mat>& pyramid, ImageSide
   std::stable_sort(candidates.begin(), candidates.end(),
                    [](const Candidate& a, const Candidate& b) { return a.score > b.score; });
   const double d2 = o.min_distance * o.min_distance;
-  std::vector<Eigen::Vector2d> taken;
-  for (const Feature2D& f : retained) taken.push_back(f.uv);
   for (const Candidate& cand : candidates) {
-    if (static_cast<int>(out->features.size()) >= wanted) break;
+    if (static_cast<int>(out->features.size()) >= limit) break;
     bool close = false;
-    for (const Eigen::Vector2d& t : taken) {
+    for (const Eigen::Vector2d& t : *taken) {
       if ((t - cand.uv).squaredNorm() < d2) {
         close = true;
         break;
@@ -180,7 +171,39 @@ Status ForstnerDetector::DoDetect(const std::vector<cv::Mat>& pyramid, ImageSide
     f.uv = cand.uv;
     f.score = cand.score;
     out->features.push_back(f);
-    taken.push_back(cand.uv);
+    taken->push_back(cand.uv);
+  }
+}
+
+Status ForstnerDetector::DoDetect(const std::vector<cv::Mat>& pyramid, ImageSide side,
+                                  const std::vector<Feature2D>& retained, FeatureSet* out) {
+  const cv::Mat& image = pyramid[0];
+  const ForstnerOptions& o = options_;
+  // Retention range (Doc 6.5 p.9): enough retained -> skip selection.
+  int target = o.max_features;
+  if (o.retain_min > 0) {
+    if (static_cast<int>(retained.size()) >= o.retain_min) return OkStatus();
+    target = o.refill_to;
+  }
+  const int wanted = target - static_cast<int>(retained.size());
+  if (wanted <= 0) return OkStatus();
+
+  VO_RETURN_IF_ERROR(InterestImageInto(image, o, &ws_));
+
+  // Grid over the image minus the border (Doc 6.5 p.7): one candidate per
+  // unoccupied cell, the strongest first.
+  std::vector<Eigen::Vector2d> taken;
+  for (const Feature2D& f : retained) taken.push_back(f.uv);
+  SelectInGrid(image.size(), o.grid_rows, o.grid_cols, wanted, &taken, out);
+  // Sparse scenes (not in the seeds, session 9): when the cells left too few
+  // features in all (sky and bare road on a highway), one more pass on a
+  // grid twice as fine tops up to min_features; a scene that fills its
+  // cells never gets here and is detected exactly as before.
+  const int have = static_cast<int>(retained.size() + out->features.size());
+  if (o.min_features > 0 && have < o.min_features) {
+    SelectInGrid(image.size(), 2 * o.grid_rows, 2 * o.grid_cols,
+                 std::min(wanted, static_cast<int>(out->features.size()) + o.min_features - have),
+                 &taken, out);
   }
   (void)side;
   return OkStatus();

@@ -81,6 +81,50 @@ TEST(Forstner, FeaturesSpreadOverTheGridSortedByScore) {
   EXPECT_EQ(out.size(), 100u);
 }
 
+// min_features (session 9): a scene textured in only a few cells (a highway's
+// sky and bare road) gets a second pass on a grid twice as fine, up to
+// min_features; a scene that fills its cells is detected exactly as before.
+TEST(Forstner, MinFeaturesTopsUpSparseScenesOnly) {
+  // Texture in the left quarter only: of the 10x10 cells, ~25 hold corners.
+  cv::Mat sparse(300, 400, CV_8UC1, cv::Scalar(100));
+  Texture(300, 100, 4).copyTo(sparse(cv::Rect(0, 0, 100, 300)));
+  ForstnerOptions o;
+  o.max_features = 200;
+  FeatureSet one, two;
+  ASSERT_TRUE(Make(o)->Detect({sparse}, ImageSide::kLeft, {}, &one).ok());
+  o.min_features = 60;
+  ASSERT_TRUE(Make(o)->Detect({sparse}, ImageSide::kLeft, {}, &two).ok());
+  EXPECT_LT(one.size(), 40u);
+  EXPECT_GE(two.size(), 60u);
+  // The first pass is kept as it was; the top-up is min_distance from it.
+  ASSERT_GT(two.size(), one.size());
+  for (std::size_t i = 0; i < one.size(); ++i) EXPECT_EQ(two.features[i].uv, one.features[i].uv);
+  for (std::size_t i = one.size(); i < two.size(); ++i) {
+    EXPECT_LT(two.features[i].uv.x(), 110.0);
+    for (std::size_t k = 0; k < i; ++k) {
+      EXPECT_GE((two.features[i].uv - two.features[k].uv).norm(), o.min_distance);
+    }
+  }
+  // A retained feature counts towards min_features.
+  std::vector<Feature2D> retained(30);
+  for (std::size_t k = 0; k < retained.size(); ++k) {
+    retained[k].uv = Eigen::Vector2d(20.0 + 2.0 * k, 290.0);
+  }
+  FeatureSet with_retained;
+  ASSERT_TRUE(Make(o)->Detect({sparse}, ImageSide::kLeft, retained, &with_retained).ok());
+  EXPECT_LE(with_retained.size() + retained.size(), 60u + one.size());
+  // Fully textured: 100 cells, 100 features, min_features 80 changes nothing.
+  const cv::Mat full = Texture(300, 400, 5);
+  o.min_features = 0;
+  ASSERT_TRUE(Make(o)->Detect({full}, ImageSide::kLeft, {}, &one).ok());
+  o.min_features = 80;
+  ASSERT_TRUE(Make(o)->Detect({full}, ImageSide::kLeft, {}, &two).ok());
+  ASSERT_EQ(one.size(), two.size());
+  for (std::size_t i = 0; i < one.size(); ++i) EXPECT_EQ(two.features[i].uv, one.features[i].uv);
+  o.min_features = -1;
+  EXPECT_FALSE(MakeForstnerDetector(o).ok());
+}
+
 TEST(Forstner, RetentionKeepsOldFeaturesAndSkipsTheirCells) {
   const cv::Mat img = Texture(300, 400, 2);
   ForstnerOptions o;

@@ -34,6 +34,11 @@ struct ForstnerOptions {
   int refill_to = 0;    ///< with retain_min > 0: fill up to this many (>= retain_min), Doc 6.5 p.9
   double min_score = 1.0;  ///< minimum λmin, grey levels² summed over the window, > 0
   bool subpixel = true;    ///< Förstner corner refinement (within window/2+1 px, else kept integer)
+  /// Sparse scenes (not in the seeds): when retained + new features are
+  /// fewer than this after the grid pass, a second pass on a grid twice as
+  /// fine (one per still-empty fine cell, strongest first) tops up to it,
+  /// within max_features. 0 = off (Larry's one pass). >= 0.
+  int min_features = 0;
 
   template <class V>
   void ForEachField(V& v) {
@@ -48,6 +53,7 @@ struct ForstnerOptions {
     v("refill_to", refill_to);
     v("min_score", min_score);
     v("subpixel", subpixel);
+    v("min_features", min_features);
   }
   Status Validate() const {
     VO_VALIDATE(window >= 3 && window <= 31 && window % 2 == 1, "window", window);
@@ -60,6 +66,7 @@ struct ForstnerOptions {
     VO_VALIDATE(retain_min >= 0, "retain_min", retain_min);
     VO_VALIDATE(retain_min == 0 || refill_to >= retain_min, "refill_to", refill_to);
     VO_VALIDATE(min_score > 0.0, "min_score", min_score);
+    VO_VALIDATE(min_features >= 0, "min_features", min_features);
     return OkStatus();
   }
 };
