@@ -81,6 +81,9 @@ Status RigidityRejector::DoReject(const RejectionInput& input,
     adj[b].push_back({a, s});
   };
   if (options_.max_partners == 0 || options_.max_partners >= n - 1) {
+    // Every feature ends with n - 1 edges (session 9 profile: growing them
+    // one by one was 1.7 % of best's time).
+    for (std::vector<Edge>& edges : adj) edges.reserve(static_cast<std::size_t>(n - 1));
     for (int a = 0; a < n; ++a)
       for (int b = a + 1; b < n; ++b) add(a, b);
   } else {
