@@ -66,13 +66,12 @@ StatusOr<std::unique_ptr<CovarianceWriter>> CovarianceWriter::Open(const std::st
 
 Status CovarianceWriter::Append(const Matrix6d& covariance, const Matrix6d& world_covariance) {
   if (!motion_ || !world_) return FailedPreconditionError(motion_path_ + ": writer is closed");
-  Matrix6d motion = Matrix6d::Zero(), world = Matrix6d::Zero();
+  Matrix6d motion = Matrix6d::Zero();
   if (count_ > 0) {
     motion = covariance.allFinite() ? covariance : Matrix6d::Constant(std::nan(""));
-    world = world_covariance;
   }
   const std::string m = FormatCovarianceLine(count_, motion);
-  const std::string w = FormatCovarianceLine(count_, world);
+  const std::string w = FormatCovarianceLine(count_, world_covariance);
   ++count_;
   if (std::fputs(m.c_str(), motion_) < 0 || std::fflush(motion_) != 0) {
     return DataLossError(motion_path_ + ": write failed");

@@ -318,6 +318,24 @@ int DropEscapedPoints(const StereoCamera& cam, const Eigen::Matrix<double, K, 1>
   return dropped;
 }
 
+// The line search found no descent: drop the escaped points and retry the
+// iteration when that leaves a problem to solve (at least min_points and an
+// iteration to spare); true = retry. X1 (the trial points) follows X's size.
+template <int K>
+bool RetryWithoutEscapedPoints(const StereoCamera& cam, const Eigen::Matrix<double, K, 1>& d,
+                               const Eigen::Matrix3d& R, const Eigen::Vector3d& T,
+                               bool iteration_left, int min_points,
+                               std::vector<ReprojPoint>* pts, std::vector<Eigen::Vector3d>* X,
+                               std::vector<Eigen::Vector3d>* X1,
+                               const std::vector<Eigen::Matrix<double, K, 3>>& Hmx,
+                               const std::vector<Eigen::Matrix3d>& Hxx_inv,
+                               const std::vector<Eigen::Vector3d>& gx, int* dropped) {
+  const int gone = DropEscapedPoints<K>(cam, d, R, T, pts, X, Hmx, Hxx_inv, gx);
+  X1->resize(X->size());
+  *dropped += gone;
+  return gone > 0 && static_cast<int>(X->size()) >= min_points && iteration_left;
+}
+
 double CostReproj(const StereoCamera& cam, const std::vector<ReprojPoint>& pts,
                   const Eigen::Matrix3d& R, const Eigen::Vector3d& T,
                   const std::vector<Eigen::Vector3d>& X) {
@@ -481,11 +499,9 @@ bool MlSolverImpl::RefineReprojection(const MotionProblem& problem,
     }
     if (!(c1 <= c0 * (1.0 + 1e-12) + 1e-300)) {
       if (StepSize(d, *T) < kRoundingFloorStep || FlatToRounding(c0, c1, StepSize(d, *T))) break;
-      const int gone = DropEscapedPoints<6>(cam, d, *R, *T, &pts, &X, Hmx, Hxx_inv, gx);
-      if (gone > 0 && static_cast<int>(X.size()) >= options_.min_points &&
-          it < options_.max_iterations) {
-        *dropped += gone;
-        X1.resize(X.size());
+      if (RetryWithoutEscapedPoints<6>(cam, d, *R, *T, it < options_.max_iterations,
+                                        options_.min_points, &pts, &X, &X1, Hmx, Hxx_inv, gx,
+                                        dropped)) {
         continue;
       }
       std::ostringstream os;
@@ -628,11 +644,9 @@ bool MlSolverImpl::RefineReprojectionOffset(const MotionProblem& problem,
     const Vector6d dm = d.head<6>();
     if (!(c1 <= c0 * (1.0 + 1e-12) + 1e-300)) {
       if (StepSize(dm, *T) < kRoundingFloorStep || FlatToRounding(c0, c1, StepSize(dm, *T))) break;
-      const int gone = DropEscapedPoints<7>(cam, d, *R, *T, &pts, &X, Hmx, Hxx_inv, gx);
-      if (gone > 0 && static_cast<int>(X.size()) >= options_.min_points &&
-          it < options_.max_iterations) {
-        *dropped += gone;
-        X1.resize(X.size());
+      if (RetryWithoutEscapedPoints<7>(cam, d, *R, *T, it < options_.max_iterations,
+                                        options_.min_points, &pts, &X, &X1, Hmx, Hxx_inv, gx,
+                                        dropped)) {
         continue;
       }
       std::ostringstream os;

@@ -60,9 +60,6 @@ class WorldCovarianceChain {
   }
   /// The independent part alone (ComposeCovariance along the chain).
   const Matrix6d& independent() const { return independent_; }
-  /// d(world pose error) / d(scale error).
-  const Vector6d& scale_jacobian() const { return scale_jacobian_; }
-  double scale_sigma() const { return scale_sigma_; }
 
  private:
   double scale_sigma_ = 0.0;

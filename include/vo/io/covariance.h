@@ -48,7 +48,8 @@ class CovarianceWriter {
   CovarianceWriter(const CovarianceWriter&) = delete;
   CovarianceWriter& operator=(const CovarianceWriter&) = delete;
 
-  /// The next frame (the first call: the first frame, both written as zeros).
+  /// The next frame (the first call: the first frame, its motion covariance
+  /// written as zeros; its world covariance is the pipeline's, zero).
   Status Append(const Matrix6d& covariance, const Matrix6d& world_covariance);
   Status Close();
 
