@@ -16,6 +16,7 @@
 // dumps the effective values back to YAML.
 #pragma once
 
+#include <cmath>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -160,5 +161,17 @@ Status ViolatedConstraint(const std::string& field, const std::string& value,
     if (!(cond))                                                            \
       return ::vo::internal::ViolatedConstraint(field, ::vo::internal::ValueToString(value), #cond); \
   } while (0)
+
+
+namespace internal {
+/// The three fields of a running disparity-offset prior (ml, lm_cloud,
+/// window_ba: disparity_offset_initial finite, _sigma > 0, _min_sigma > 0).
+inline Status ValidateDisparityOffsetPrior(double initial, double sigma, double min_sigma) {
+  VO_VALIDATE(std::isfinite(initial), "disparity_offset_initial", initial);
+  VO_VALIDATE(sigma > 0.0, "disparity_offset_sigma", sigma);
+  VO_VALIDATE(min_sigma > 0.0, "disparity_offset_min_sigma", min_sigma);
+  return OkStatus();
+}
+}  // namespace internal
 
 }  // namespace vo

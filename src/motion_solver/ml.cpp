@@ -23,6 +23,7 @@
 
 #include "geometry/robust_covariance.h"
 #include "geometry/stereo_projection.h"
+#include "motion_solver/disparity_offset_prior.h"
 #include "vo/geometry/so3.h"
 
 namespace vo {
@@ -85,14 +86,10 @@ class MlSolverImpl final : public MlSolver {
     return options_.residual == "reprojection" ? ResidualSpace::kImage : ResidualSpace::kPoints3d;
   }
   bool refines_initial() const override { return true; }
-  double disparity_offset() const override { return has_pending_ ? pending_delta_ : delta_; }
-  double disparity_offset_sigma() const override {
-    return 1.0 / std::sqrt(has_pending_ ? pending_info_ : delta_info_);
-  }
+  double disparity_offset() const override { return offset_.mean(); }
+  double disparity_offset_sigma() const override { return offset_.sigma(); }
   void Reset() override {
-    delta_ = options_.disparity_offset_initial;
-    delta_info_ = 1.0 / (options_.disparity_offset_sigma * options_.disparity_offset_sigma);
-    has_pending_ = false;
+    offset_.Reset(options_.disparity_offset_initial, options_.disparity_offset_sigma);
   }
   void WriteOptions(cv::FileStorage* fs) const override { vo::WriteOptions(options_, fs); }
 
@@ -111,9 +108,11 @@ class MlSolverImpl final : public MlSolver {
                           RobustFit* robust, double* cost, int* iterations, int* dropped,
                           std::string* reason) const;
   // *dropped: points that left the reprojection problem (DropEscapedPoints).
-  // The same with the disparity offset as a 7th parameter (ml.h); *delta in/out,
+  // The same with the disparity offset as a 7th parameter (ml.h); *delta in (the
+  // prior mean, with prior_info) / out,
   // *frame_info = this frame's information on delta (px^-2).
   bool RefineReprojectionOffset(const MotionProblem& problem, const motion3d::PointPairs& pairs,
+                                double prior_info,
                                 Eigen::Matrix3d* R, Eigen::Vector3d* T, double* delta,
                                 Matrix6d* H_motion, RobustFit* robust, double* frame_info,
                                 double* cost, int* iterations, int* dropped,
@@ -125,13 +124,8 @@ class MlSolverImpl final : public MlSolver {
   }
 
   MlOptions options_;
-  // Disparity-offset state: the committed prior (delta_, delta_info_) and the
-  // latest frame's posterior, committed when a different frame's problem
-  // arrives (MotionProblem::frame_sequence).
-  double delta_ = 0.0, delta_info_ = 1.0;
-  bool has_pending_ = false;
-  double pending_delta_ = 0.0, pending_info_ = 0.0;
-  std::int64_t pending_key_ = -1;
+  // Disparity-offset state (disparity_offset_prior.h).
+  DisparityOffsetPrior offset_;
 };
 
 double Cost3d(const motion3d::PointPairs& pairs, const Eigen::Matrix3d& R,
@@ -586,13 +580,14 @@ void ReprojNormalOffset(const StereoCamera& cam, const std::vector<ReprojPoint>&
 }
 
 bool MlSolverImpl::RefineReprojectionOffset(const MotionProblem& problem,
-                                        const motion3d::PointPairs& pairs, Eigen::Matrix3d* R,
+                                        const motion3d::PointPairs& pairs, double prior_info,
+                                        Eigen::Matrix3d* R,
                                         Eigen::Vector3d* T, double* delta, Matrix6d* H_motion,
                                         RobustFit* robust, double* frame_info, double* cost,
                                         int* iterations, int* dropped,
                                         std::string* reason) const {
   const StereoCamera& cam = *problem.camera;
-  const double prior_mean = delta_, prior_info = delta_info_;
+  const double prior_mean = *delta;
   std::vector<ReprojPoint> pts;
   std::vector<Eigen::Vector3d> X;
   if (!PrepareReprojection(problem, pairs, &pts, &X, reason)) return false;
@@ -747,22 +742,11 @@ Status MlSolverImpl::DoSolve(const MotionProblem& problem, MotionEstimate* out) 
     // One frame's solves (chain, refits, re-tracks) share frame_sequence;
     // -1 (a solver used on its own): every call is a new frame.
     const std::int64_t key = problem.frame_sequence;
-    if (has_pending_ && (key < 0 || key != pending_key_)) {
-      // A new frame: the previous frame's posterior becomes the prior.
-      delta_ = pending_delta_;
-      delta_info_ = pending_info_;
-      has_pending_ = false;
-    }
-    double delta = delta_, frame_info = 0.0;
-    ok = RefineReprojectionOffset(problem, pairs, &R, &T, &delta, &H, want_robust,
+    double delta = 0.0, prior_info = 0.0, frame_info = 0.0;
+    offset_.Begin(key, &delta, &prior_info);
+    ok = RefineReprojectionOffset(problem, pairs, prior_info, &R, &T, &delta, &H, want_robust,
                                   &frame_info, &cost, &iterations, &dropped, &reason);
-    if (ok) {
-      const double s = options_.disparity_offset_min_sigma;
-      has_pending_ = true;
-      pending_key_ = key;
-      pending_delta_ = delta;
-      pending_info_ = std::min(delta_info_ + frame_info, 1.0 / (s * s));
-    }
+    if (ok) offset_.Record(key, delta, frame_info, options_.disparity_offset_min_sigma);
   } else {
     ok = options_.residual == "3d"
              ? Refine3d(pairs, &R, &T, &H, want_robust, &cost, &iterations, &reason)

@@ -36,11 +36,8 @@ Status WindowBaOptions::Validate() const {
   VO_VALIDATE(max_iterations >= 1 && max_iterations <= 100, "max_iterations", max_iterations);
   VO_VALIDATE(function_tolerance > 0.0, "function_tolerance", function_tolerance);
   VO_VALIDATE(min_landmarks >= 3, "min_landmarks", min_landmarks);
-  VO_VALIDATE(std::isfinite(disparity_offset_initial), "disparity_offset_initial",
-              disparity_offset_initial);
-  VO_VALIDATE(disparity_offset_sigma > 0.0, "disparity_offset_sigma", disparity_offset_sigma);
-  VO_VALIDATE(disparity_offset_min_sigma > 0.0, "disparity_offset_min_sigma",
-              disparity_offset_min_sigma);
+  VO_RETURN_IF_ERROR(internal::ValidateDisparityOffsetPrior(
+      disparity_offset_initial, disparity_offset_sigma, disparity_offset_min_sigma));
   VO_VALIDATE(covariance_scaling == "none" || covariance_scaling == "residual",
               "covariance_scaling", covariance_scaling);
   return OkStatus();

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "vo/geometry/so3.h"
+#include "support/offset_pair.h"
 #include "support/solve_pair.h"
 #include "vo/testing/motion_fixtures.h"
 
@@ -39,11 +40,13 @@ TEST(LmCloud, EulerMatchesEquation320) {
 TEST(LmCloud, RecoversExactMotionAllVariants) {
   const StereoCamera cam = testing::KittiLikeCamera();
   std::mt19937 rng(21);
-  for (const char* r : {"3d", "reprojection"}) {
+  for (const char* r : {"3d", "reprojection", "symmetric_reprojection"}) {
     for (const char* w : {"none", "expected_error", "expected_error_ray"}) {
       LmCloudOptions o;
       o.residual = r;
       o.weighting = w;
+      // A pixel residual may also carry the disparity offset (exact data: 0).
+      o.estimate_disparity_offset = std::string(r) != "3d" && std::string(w) == "none";
       auto solver = MakeLmCloudSolver(o);
       ASSERT_TRUE(solver.ok());
       EXPECT_EQ((*solver)->name(), "lm_cloud");
@@ -143,7 +146,7 @@ TEST(LmCloud, ReportsNees) {
   // KITTI-like fixture (not required to be calibrated; see docs/motion.md).
   const StereoCamera cam = testing::KittiLikeCamera();
   double rot_err_3d[3] = {0, 0, 0}, nees_3d[3] = {0, 0, 0};
-  for (const char* r : {"3d", "reprojection"}) {
+  for (const char* r : {"3d", "reprojection", "symmetric_reprojection"}) {
     int wi = -1;
     for (const char* w : {"none", "expected_error", "expected_error_ray"}) {
       ++wi;
@@ -174,6 +177,13 @@ TEST(LmCloud, ReportsNees) {
         rot_err_3d[wi] = rot / frames;
         nees_3d[wi] = nees / frames;
       }
+      if (std::string(r) != "3d" && wi == 2) {
+        // The effective-variance weighting knows the moved point's error; the
+        // symmetric residual's two sides count one point's information once
+        // (without that, the classical covariance would be half as large).
+        EXPECT_GT(nees / frames, 3.0) << r;
+        EXPECT_LT(nees / frames, 7.0) << r;
+      }
     }
   }
   // The ray-aligned weighting models the stereo error's shape, so it is the
@@ -181,6 +191,59 @@ TEST(LmCloud, ReportsNees) {
   EXPECT_LT(rot_err_3d[2], 0.7 * rot_err_3d[1]);
   EXPECT_GT(nees_3d[2], 4.5);
   EXPECT_LT(nees_3d[2], 8.0);
+}
+
+// estimate_disparity_offset (as ml's): a constant offset of every measured
+// right column (measured disparity = true - delta, re-triangulated as a
+// pipeline would) is recovered over a sequence and the motion is then more
+// accurate; with exact calibration the estimate stays near 0.
+TEST(LmCloud, EstimatesDisparityOffsetOverASequence) {
+  const StereoCamera cam = testing::KittiLikeCamera();
+  for (const char* r : {"reprojection", "symmetric_reprojection"}) {
+    for (const double delta_true : {0.0, 0.3}) {
+      LmCloudOptions o;
+      o.residual = r;
+      o.weighting = "expected_error_ray";
+      o.estimate_disparity_offset = true;
+      auto with = MakeLmCloudSolver(o);
+      o.estimate_disparity_offset = false;
+      auto without = MakeLmCloudSolver(o);
+      ASSERT_TRUE(with.ok() && without.ok());
+      double err_with = 0.0, err_without = 0.0;
+      std::string why;
+      ASSERT_TRUE(testing::RunOffsetSequence(cam, delta_true, **with, **without, &err_with,
+                                             &err_without, &why))
+          << r << ": " << why;
+      const LmCloudSolver& diag = **with;
+      std::cout << "[lm_cloud] " << r << " delta true " << delta_true << " estimated "
+                << diag.disparity_offset() << " +- " << diag.disparity_offset_sigma()
+                << "; mean translation error " << err_with << " m vs " << err_without
+                << " m without\n";
+      EXPECT_NEAR(diag.disparity_offset(), delta_true, 0.06) << r;
+      if (delta_true > 0.0) {
+        EXPECT_LT(err_with, 0.7 * err_without) << r;
+      }
+      (*with)->Reset();
+      EXPECT_EQ(diag.disparity_offset(), 0.0);
+    }
+  }
+  LmCloudOptions bad;
+  bad.estimate_disparity_offset = true;  // with the default "3d" residual
+  EXPECT_FALSE(MakeLmCloudSolver(bad).ok());
+}
+
+// The residual space is declared (a multi-head fusion pipeline refuses pixel
+// residuals): 3-D for the thesis' fit, image for both pixel residuals.
+TEST(LmCloud, DeclaresItsResidualSpace) {
+  for (const char* r : {"3d", "reprojection", "symmetric_reprojection"}) {
+    LmCloudOptions o;
+    o.residual = r;
+    auto solver = MakeLmCloudSolver(o);
+    ASSERT_TRUE(solver.ok()) << r;
+    EXPECT_EQ((*solver)->residual_space(),
+              std::string(r) == "3d" ? ResidualSpace::kPoints3d : ResidualSpace::kImage)
+        << r;
+  }
 }
 
 }  // namespace

@@ -8,9 +8,11 @@
 #include <iostream>
 #include <limits>
 #include <random>
+#include <string>
 
 #include "vo/geometry/so3.h"
 #include "vo/motion_solver/schonemann.h"
+#include "support/offset_pair.h"
 #include "support/solve_pair.h"
 #include "vo/testing/motion_fixtures.h"
 
@@ -227,7 +229,6 @@ TEST(Ml, ResidualCovarianceScalingRepairsUnderstatedInputs) {
 TEST(Ml, EstimatesDisparityOffsetOverASequence) {
   const StereoCamera cam = testing::KittiLikeCamera();
   for (const double delta_true : {0.0, 0.3}) {
-    std::mt19937 rng(5);
     MlOptions o;
     o.residual = "reprojection";
     o.estimate_disparity_offset = true;
@@ -236,39 +237,15 @@ TEST(Ml, EstimatesDisparityOffsetOverASequence) {
     auto without = MakeMlSolver(o);
     ASSERT_TRUE(with.ok() && without.ok());
     double err_with = 0.0, err_without = 0.0;
-    const int frames = 60;
-    for (int f = 0; f < frames; ++f) {
-      Eigen::Isometry3d T = testing::RandomMotion(0.02, 0.2, &rng);
-      T.translation().z() += 1.0;  // driving forward ~1 m per frame
-      NoiseModel noise;
-      noise.type = PixelNoise::kGaussian;
-      noise.magnitude = 0.3;
-      auto s = testing::MakePair(cam, T, testing::RandomPointsInView(cam, 150, 4, 40, &rng),
-                                 noise, &rng);
-      for (auto* list : {&s.prev, &s.curr}) {
-        for (StereoFeature& ft : *list) {
-          ft.right.uv.x() += delta_true;
-          ASSERT_TRUE(cam.Triangulate(ft.left.uv, ft.right.uv, &ft.p_cam));
-          const Eigen::Matrix<double, 3, 4> J =
-              testing::TriangulationJacobian(cam, ft.left.uv, ft.right.uv);
-          ft.covariance = noise.Variance() * J * J.transpose();
-        }
-      }
-      const MotionEstimate a = SolveWith(**with, s, cam);
-      const MotionEstimate b = SolveWith(**without, s, cam);
-      ASSERT_TRUE(a.success) << a.failure_reason;
-      ASSERT_TRUE(b.success) << b.failure_reason;
-      if (f >= frames / 2) {
-        err_with += (a.T_prev_curr.translation() - T.translation()).norm();
-        err_without += (b.T_prev_curr.translation() - T.translation()).norm();
-      }
-    }
+    std::string why;
+    ASSERT_TRUE(testing::RunOffsetSequence(cam, delta_true, **with, **without, &err_with,
+                                           &err_without, &why))
+        << why;
     const MlSolver* diag = with->get();
     ASSERT_NE(diag, nullptr);
     std::cout << "delta true " << delta_true << " estimated " << diag->disparity_offset()
               << " +- " << diag->disparity_offset_sigma() << "; mean translation error "
-              << err_with / (frames / 2) << " m (estimated) vs " << err_without / (frames / 2)
-              << " m (not)\n";
+              << err_with << " m (estimated) vs " << err_without << " m (not)\n";
     EXPECT_NEAR(diag->disparity_offset(), delta_true, 0.06);
     if (delta_true > 0.0) {
       EXPECT_LT(err_with, 0.7 * err_without);

@@ -160,9 +160,9 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{"best", "handheld", ""}, Case{"jpl", "town", ""},
                       Case{"jpl", "town_nuisance", ""}, Case{"jpl", "highway", ""},
                       Case{"jpl", "rover", ""}, Case{"jpl", "handheld", ""},
-                      Case{"johansson", "town", ""}, Case{"johansson", "town_nuisance", "FAST+BRIEF under 3 px blur: 3 wrong successes at the corner, worst 1.2 deg (docs/results.md, issue 12)"},
+                      Case{"johansson", "town", ""}, Case{"johansson", "town_nuisance", "FAST+BRIEF under 3 px blur: 2 wrong successes at the corner, worst 1.2 deg (docs/results.md, issue 12; 3 before session 10)"},
                       Case{"johansson", "highway", ""}, Case{"johansson", "rover", ""},
-                      Case{"johansson", "handheld", "lm_cloud's 3-D residual: 5-9 mm errors on 5 cm steps (docs/results.md)"}),
+                      Case{"johansson", "handheld", ""}),  // open gap until session 10's pixel residual
     Name);
 
 }  // namespace

@@ -8,6 +8,9 @@
 // Direction (consistent with T_prev_curr = [R t; 0 1], eq. 3.21):
 //   residual "3d":           r_i = P_prev,i - (R P_curr,i + t)       (3 per point)
 //   residual "reprojection": r_i = pi(R P_curr,i + t) - z_prev,i     (uL vL uR vR)
+//   residual "symmetric_reprojection" (issue 12, not in the thesis): the above
+//     and pi(R^T (P_prev,i - t)) - z_curr,i (8 per point): both frames'
+//     pixels are compared with the other frame's moved point.
 // so the estimate maps current points into the previous frame and the
 // trajectory accumulates as M_current = M_previous M_update (eq. 3.22), i.e.
 // T_world_curr = T_world_prev T_prev_curr.
@@ -28,6 +31,7 @@
 // a zero-residual fit (s^2 = 0).
 #pragma once
 
+#include <cmath>
 #include <memory>
 #include <string>
 
@@ -48,12 +52,16 @@ struct LmCloudOptions {
   /// weighted by 1 / (eps_prev^2 + eps_curr^2) with eps the expected depth error
   /// of eq. 4.2 / eq. 3.9, eps = Z^2 / (f b) * sigma_disparity, sigma_disparity^2
   /// = var(uL) + var(uR) from the pixel covariances; reprojection residuals
-  /// whitened by the 2x2 pixel covariances. "expected_error_ray" (3d only):
-  /// the same eps, but as an error ALONG each point's viewing ray (eq. 3.8 is a
-  /// depth error) with the pixel error times Z / f across it, i.e. the 3-D
-  /// residual whitened by the sum of the two points' 3x3 covariances.
+  /// whitened by the 2x2 pixel covariances. "expected_error_ray": the same
+  /// eps, but as an error ALONG each point's viewing ray (eq. 3.8 is a depth
+  /// error) with the pixel error times Z / f across it, i.e. the 3-D residual
+  /// whitened by the sum of the two points' 3x3 covariances; with the
+  /// reprojection residual (issue 12, not in the thesis) the current point's
+  /// 3x3 covariance is carried through the motion and the projection and added
+  /// to the previous pixels' (effective variance; set at the pixel-weighted
+  /// solution, then solved again).
   std::string weighting = "none";
-  /// "3d" or "reprojection" (see above).
+  /// "3d", "reprojection" or "symmetric_reprojection" (see above).
   std::string residual = "3d";
   int max_iterations = 100;        ///< LM iterations, >= 1
   double initial_lambda = 1e-3;    ///< LM damping start (relative to diag), > 0
@@ -81,6 +89,17 @@ struct LmCloudOptions {
   /// concentrated on some points, or larger than the weights say on
   /// influential ones, shows in the covariance.
   std::string covariance_scaling = "residual";
+  /// Online self-calibration of a constant disparity offset delta (px), as
+  /// ml's (ml.h estimate_disparity_offset: measured uR = ideal uR + delta, a
+  /// Gaussian prior replaced by each frame's posterior). Not in the thesis
+  /// (issue 12); a reprojection residual and mode "rotation_translation" only.
+  /// delta is a 7th LM parameter: the current points are re-triangulated with
+  /// the corrected disparity (scaled along their rays by d / (d + delta)) and
+  /// the predicted right columns carry delta. Reset() restarts from the prior.
+  bool estimate_disparity_offset = false;
+  double disparity_offset_initial = 0.0;     ///< px, prior mean at start/Reset, finite
+  double disparity_offset_sigma = 0.5;       ///< px, prior sigma at start/Reset, > 0
+  double disparity_offset_min_sigma = 0.02;  ///< px, floor of the running sigma, > 0
 
   template <class V>
   void ForEachField(V& v) {
@@ -95,6 +114,10 @@ struct LmCloudOptions {
     v("max_rotation_sigma", max_rotation_sigma);
     v("max_translation_sigma", max_translation_sigma);
     v("covariance_scaling", covariance_scaling);
+    v("estimate_disparity_offset", estimate_disparity_offset);
+    v("disparity_offset_initial", disparity_offset_initial);
+    v("disparity_offset_sigma", disparity_offset_sigma);
+    v("disparity_offset_min_sigma", disparity_offset_min_sigma);
   }
   Status Validate() const {
     VO_VALIDATE(mode == "rotation_translation" || mode == "translation" || mode == "rotation",
@@ -102,7 +125,9 @@ struct LmCloudOptions {
     VO_VALIDATE(weighting == "none" || weighting == "expected_error" ||
                     weighting == "expected_error_ray",
                 "weighting", weighting);
-    VO_VALIDATE(residual == "3d" || residual == "reprojection", "residual", residual);
+    VO_VALIDATE(residual == "3d" || residual == "reprojection" ||
+                    residual == "symmetric_reprojection",
+                "residual", residual);
     VO_VALIDATE(max_iterations >= 1, "max_iterations", max_iterations);
     VO_VALIDATE(initial_lambda > 0.0, "initial_lambda", initial_lambda);
     VO_VALIDATE(step_tolerance > 0.0, "step_tolerance", step_tolerance);
@@ -113,12 +138,29 @@ struct LmCloudOptions {
     VO_VALIDATE(max_translation_sigma >= 0.0, "max_translation_sigma", max_translation_sigma);
     VO_VALIDATE(covariance_scaling == "residual" || covariance_scaling == "sandwich",
                 "covariance_scaling", covariance_scaling);
-    return OkStatus();
+    VO_VALIDATE(!estimate_disparity_offset ||
+                    (residual != "3d" && mode == "rotation_translation"),
+                "estimate_disparity_offset (needs a reprojection residual, mode "
+                "rotation_translation)",
+                estimate_disparity_offset);
+    return internal::ValidateDisparityOffsetPrior(
+        disparity_offset_initial, disparity_offset_sigma, disparity_offset_min_sigma);
   }
 };
 
+/// The "lm_cloud" solver's own interface, returned by MakeLmCloudSolver (as
+/// MlSolver): a MotionSolver plus its disparity-offset state
+/// (estimate_disparity_offset; the prior's mean and sigma when off).
+class LmCloudSolver : public MotionSolver {
+ public:
+  /// px, the latest estimate of delta (the latest frame's posterior mean).
+  virtual double disparity_offset() const = 0;
+  /// px, its standard deviation.
+  virtual double disparity_offset_sigma() const = 0;
+};
+
 /// Registry name "lm_cloud".
-StatusOr<std::unique_ptr<MotionSolver>> MakeLmCloudSolver(const LmCloudOptions& options = {});
+StatusOr<std::unique_ptr<LmCloudSolver>> MakeLmCloudSolver(const LmCloudOptions& options = {});
 
 /// Johansson eq. 3.20: R(phi, theta, psi) = Mz(psi) My(theta) Mx(phi).
 Eigen::Matrix3d EulerRotation(const Eigen::Vector3d& phi_theta_psi);

@@ -116,12 +116,8 @@ struct MlOptions {
     VO_VALIDATE(!estimate_disparity_offset || residual == "reprojection",
                 "estimate_disparity_offset (needs residual reprojection)",
                 estimate_disparity_offset);
-    VO_VALIDATE(std::isfinite(disparity_offset_initial), "disparity_offset_initial",
-                disparity_offset_initial);
-    VO_VALIDATE(disparity_offset_sigma > 0.0, "disparity_offset_sigma", disparity_offset_sigma);
-    VO_VALIDATE(disparity_offset_min_sigma > 0.0, "disparity_offset_min_sigma",
-                disparity_offset_min_sigma);
-    return OkStatus();
+    return internal::ValidateDisparityOffsetPrior(
+        disparity_offset_initial, disparity_offset_sigma, disparity_offset_min_sigma);
   }
 };
 
