@@ -1,22 +1,19 @@
-# Johansson (LiU 2012) pipeline: adaptive-grid FAST + BRIEF in all four images,
-# box-constrained matching in space and time, F verification (calibration F for
-# left/right; RANSAC F over the four image pairs in time), Kanatani correction +
-# SVD triangulation, LM fit with Euler angles. Thesis-faithful but for the
-# issue-12 options marked below; since session 10 the LM fits pixels, not the
-# 3-D clouds (lm_cloud residual below; the thesis' fit is residual "3d" with
-# ransac_f alone: kitti-06 1.076 %).
-# The fit is weighted by the thesis' own per-point accuracy: the expected depth
-# error of eq. 3.8/4.2 ("we know how much each feature was corrected ... how
-# exact each and every 3D-point is reconstructed", 4.2) applied along each
-# point's viewing ray, the pixel error across it (lm_cloud.h
-# expected_error_ray). The literal unweighted fit is weighting: none.
-# Measured (session 2, docs/results.md): kitti-06 t_err / r_err
-#   none 17.8 % / 0.162, expected_error (isotropic) 1.37 % / 0.059,
-#   expected_error_ray 1.10 % / 0.016 deg/m.
+# Johansson (LiU 2012) front end: adaptive-grid FAST + BRIEF in all four
+# images, box-constrained matching in space and time, F verification
+# (calibration F for left/right; RANSAC F over the four image pairs in time),
+# Kanatani correction + SVD triangulation. Thesis-faithful but for the issue-12
+# options marked below. The thesis' motion fit, LM on Euler angles and t over
+# the fixed 3-D clouds (lm_cloud), is replaced since session 11 by ml's
+# two-frame bundle adjustment (motion_solvers below, with the figures); the
+# faithful pipeline is lm_cloud residual "3d" with ransac_f alone (kitti-06
+# 1.076 %). lm_cloud's weighting, measured in session 2 (docs/results.md):
+# kitti-06 t_err / r_err none 17.8 % / 0.162, expected_error (isotropic, eq.
+# 3.8/4.2) 1.37 % / 0.059, expected_error_ray 1.10 % / 0.016 deg/m.
 pipeline:
   min_inliers: 8
-  # One refit after residual_rigidity (below; session 10): 3 refits cost
-  # +1.0 ms per kitti-06 frame for 0.6757 instead of 0.6846 % t_err.
+  # One refit after residual_rigidity (below; session 10, with lm_cloud as
+  # the fit): 3 refits cost +1.0 ms per kitti-06 frame for 0.6757 instead of
+  # 0.6846 % t_err.
   max_refits: 1
   fallback: constant_velocity
   prediction: constant_velocity
@@ -52,30 +49,36 @@ outlier_rejectors:
   # residual_rigidity after each fit (issue 12, session 10; not in the thesis;
   # as in best.yaml, Doc 6.5 p.30 rigidity test #2): F cannot see the
   # mismatches along epipolar lines, and they bias the disparity offset below.
-  # Session 10, with the solver below: town_nuisance wrong successes 26/19/17
+  # Session 10, with lm_cloud as the fit: town_nuisance wrong successes 26/19/17
   # -> 8/9/8, kitti-06 1.363 % (no offset) / 0.781 % (offset, no test) ->
   # 0.685 % (offset and test).
   - { name: residual_rigidity, options: { worst_only: false, test: mahalanobis, k_sigma: 2.0, robust_scale: true, min_inliers: 30 } }
 motion_solvers:
-  # covariance_scaling sandwich (issue 16, session 8; not in the thesis): the
-  # covariance is at least the classical s^2 (J^T J)^-1 and at least the
-  # cluster-robust one of the points' gradients (lm_cloud.h). Town seed 1,
-  # 2 DN: mean motion NEES 11.9 -> 6.5, beyond 5 sigma 3.0 -> 0.3 %, same
-  # trajectory (t_err 0.368 % both).
-  # residual symmetric_reprojection, estimate_disparity_offset (issue 12,
-  # session 10; not in the thesis, which fits the 3-D clouds: residual "3d"):
-  # the same LM on Euler angles and t, but each frame's pixels against the
-  # other frame's moved point, weighted by the pixels' plus the moved point's
-  # ray-shaped covariance (effective variance), with ml's online disparity
-  # offset (KITTI: +0.34 px). step_tolerance 1e-8 (1e-12 gives the same
-  # kitti-06 t_err at 1.2 ms more per frame). Measured (docs/results.md
-  # "Session 10"; the residual and the test were chosen on town, town_nuisance,
-  # highway, rover and handheld seed 1 and kitti-06, seeds 2-3 not tuned on):
-  # kitti-06 1.076 -> 0.685 %; town s1-3 0.364/0.680/0.433 -> 0.101/0.124/
-  # 0.213 %; town_nuisance 1.43/1.65/1.73 -> 0.68/0.33/0.58 %; highway s1-3
-  # 1.48/1.06/1.18 -> 0.74/0.47/0.55 %; rover 0.38/0.30/0.36 -> 0.17/0.17/
-  # 0.13 %; handheld 2.08/2.00/2.02 -> 0.61/0.32/0.62 %.
-  # The thesis' fit: residual "3d" and no residual_rigidity (1.076 %).
-  - { name: lm_cloud, options: { mode: rotation_translation, weighting: expected_error_ray, residual: symmetric_reprojection, estimate_disparity_offset: true, step_tolerance: 1.0e-8, covariance_scaling: sandwich } }
+  # The fit (issue 12, session 11; not in the thesis): ml's two-frame bundle
+  # adjustment in pixels, which estimates the points with the motion (Schur
+  # complement; started from its own covariance-weighted Schonemann fit), with
+  # the online disparity offset and the a posteriori variance factor. The
+  # thesis' LM (lm_cloud) keeps each frame's triangulated points fixed; at
+  # highway speed their depth errors bias the fitted motion (errors in the
+  # variables, docs/results.md "Session 10") and johansson was 2.7-3.7x best's
+  # t_err there. disparity_offset_sigma 0.3 px (the prior of the offset at the
+  # start of a run; ml's default 0.5): with 0.5 the second frame of the
+  # handheld scenario piece (tests/presets/scenario_test.cpp, seed 2) took a
+  # 12 % translation error from an offset fitted to two frames; kitti-06
+  # 0.6533 -> 0.6542 %. Measured with scripts/scenarios.sh (300 frames; seed 1
+  # of each scenario and the handheld piece were looked at, seeds 2-3 not),
+  # lm_cloud (session 10) -> this:
+  #   kitti-06 0.685 -> 0.654 %; highway s1-3 0.741/0.466/0.546 ->
+  #   0.334/0.143/0.179 %; town 0.101/0.124/0.213 -> 0.152/0.066/0.065 %;
+  #   town_nuisance 0.677/0.331/0.577 -> 0.620/0.534/0.689 %; rover
+  #   0.168/0.168/0.131 -> 0.119/0.141/0.122 %; handheld 0.609/0.321/0.617 ->
+  #   0.165/0.370/0.199 %; pipeline_benchmark 9.92 -> 10.68 ms per frame (one
+  #   run, both on a loaded machine). lm_cloud then ml: the same t_err to 3
+  #   digits at 12.8 ms.
+  # The thesis' LM as session 10 left it (for comparison):
+  #   - { name: lm_cloud, options: { mode: rotation_translation, weighting: expected_error_ray, residual: symmetric_reprojection, estimate_disparity_offset: true, step_tolerance: 1.0e-8, covariance_scaling: sandwich } }
+  # and the thesis' own fit: lm_cloud residual "3d" without residual_rigidity
+  # (kitti-06 1.076 %).
+  - { name: ml, options: { residual: reprojection, estimate_disparity_offset: true, disparity_offset_sigma: 0.3, covariance_scaling: residual } }
 # Frame-to-frame odometry as in the seeds: no back end (issue 13 refiner).
 refiner: none

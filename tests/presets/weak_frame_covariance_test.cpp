@@ -5,9 +5,10 @@
 // noise); the factor is the frame's translation 1-sigma (sqrt of the trace of
 // the translation block) over the median of frames kFault-6..kFault-2 and
 // kFault+3..kFault+7 (the frames right after a fault track from it).
-// Measured (2026-12-15): blur sigma 2 px: best x7.45 translation / x8.52
-// rotation (27 inliers against 438), johansson x9.06 / x10.65 (14 vs 311);
-// only the left sixth textured: best x17.8 / x30.1, johansson x28.4 / x41.7.
+// Measured (2026-12-19, session 11, johansson with ml as its fit): blur
+// sigma 2 px: best x4.56 translation / x6.55 rotation (28 inliers against
+// 363), johansson x10.93 / x15.76 (16 vs 259); only the left sixth textured:
+// best x21.7 / x37.0, johansson x17.4 / x29.6.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
