@@ -92,6 +92,14 @@ struct PipelineOptions {
   /// translation (MotionResult::stationary) and the fit's covariance plus
   /// the dropped translation's square. 0 disables (the seeds' behaviour).
   double stationary_gate = 0.0;    ///< >= 0
+  /// The points of that test: "fit" (the final inliers, after the kAfterFit
+  /// rejectors) or "before_fit" (the inliers the fit started from; session
+  /// 11). The kAfterFit rejectors keep the points that agree with the fitted
+  /// motion, so on "fit" a fitted translation is tested on points selected
+  /// for agreeing with it: at a stop, best's post-fit rigidity test left
+  /// 5-7 mm of translation looking significant (lambda > 80 against a gate of
+  /// 40) while the car stood (docs/results.md "Session 11").
+  std::string stationary_points = "fit";
   /// Model error of MotionResult::world_covariance (issue 16, not in the
   /// seeds): the standard deviation of one relative scale error shared by
   /// every translation of the run (calibrated baseline and focal length, a
@@ -116,6 +124,7 @@ struct PipelineOptions {
     v("retrack_gap_px", retrack_gap_px);
     v("max_retracks", max_retracks);
     v("stationary_gate", stationary_gate);
+    v("stationary_points", stationary_points);
     v("world_scale_sigma", world_scale_sigma);
   }
   Status Validate() const;

@@ -38,6 +38,8 @@ Status PipelineOptions::Validate() const {
   VO_VALIDATE(max_retracks >= 0 && max_retracks <= 5, "max_retracks", max_retracks);
   VO_VALIDATE(stationary_gate >= 0.0 && std::isfinite(stationary_gate), "stationary_gate",
               stationary_gate);
+  VO_VALIDATE(stationary_points == "fit" || stationary_points == "before_fit",
+              "stationary_points", stationary_points);
   VO_VALIDATE(world_scale_sigma >= 0.0 && world_scale_sigma < 0.5, "world_scale_sigma",
               world_scale_sigma);
   return OkStatus();
@@ -136,6 +138,9 @@ struct Pipeline::Impl {
     internal::ImageShift shift;
     std::vector<StereoFeature> P, Q;
     std::vector<std::uint8_t> inlier;
+    /// The inliers the fit started from (before the kAfterFit rejectors,
+    /// which select by the fitted motion): the stationary test's points.
+    std::vector<std::uint8_t> inlier_before_fit;
     std::vector<std::size_t> head_offset;
     MotionEstimate estimate;
     /// The motion the best attempt was tracked under (the winning
@@ -389,6 +394,7 @@ Status Pipeline::Impl::Fit(const MotionPrior& prior, std::vector<StageSummary>* 
   fp.prior = &prior;
   fp.frame_sequence = frame_sequence;
   fp.solves = &solves_this_frame;
+  w.inlier_before_fit = w.inlier;
   // The reference head's kAfterFit rejectors see every head's points.
   VO_RETURN_IF_ERROR(internal::FitWithRefits(solvers, heads.front().rejectors, options.max_refits,
                                              fp, &w.estimate, summaries));
@@ -437,11 +443,12 @@ bool Pipeline::Impl::Retrack(const MotionPrior& prior, MotionResult* result) {
   // The current fit is set aside (moved, not copied) and restored when the
   // retrack does not win.
   std::vector<StereoFeature> P0, Q0;
-  std::vector<std::uint8_t> inlier0;
+  std::vector<std::uint8_t> inlier0, before0;
   std::vector<std::size_t> offset0;
   std::swap(P0, w.P);
   std::swap(Q0, w.Q);
   std::swap(inlier0, w.inlier);
+  std::swap(before0, w.inlier_before_fit);
   std::swap(offset0, w.head_offset);
   const MotionEstimate estimate0 = w.estimate;
   Fuse(w.trial);
@@ -456,6 +463,7 @@ bool Pipeline::Impl::Retrack(const MotionPrior& prior, MotionResult* result) {
   std::swap(P0, w.P);
   std::swap(Q0, w.Q);
   std::swap(inlier0, w.inlier);
+  std::swap(before0, w.inlier_before_fit);
   std::swap(offset0, w.head_offset);
   w.estimate = estimate0;
   return false;
@@ -498,7 +506,9 @@ void Pipeline::Impl::DecideStationary(MotionResult* result) {
   // The reference head only: its observations are in its own images.
   const std::size_t count = w.head_offset.size() > 1 ? w.head_offset[1] : w.P.size();
   const internal::StationaryVerdict v =
-      internal::TestStationary(w.P, w.Q, w.inlier, count, heads.front().camera,
+      internal::TestStationary(w.P, w.Q,
+                               options.stationary_points == "fit" ? w.inlier : w.inlier_before_fit,
+                               count, heads.front().camera,
                                w.estimate.T_prev_curr, options.stationary_gate);
   if (!v.stationary) return;
   // The reported motion (the best rotation, no translation) is off from the

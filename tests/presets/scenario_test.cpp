@@ -9,7 +9,10 @@
 //   town_nuisance   the same with 4 DN noise, +-15 % gain per frame, 3 px blur;
 //   highway         the first 40 frames (2.6-2.9 m per frame, a lane change);
 //   rover           the first point turn (5-10 deg per frame in place), +-4;
-//   handheld        40 frames from 10 before the first 4.5 deg/frame rotation.
+//   handheld        40 frames from 10 before the first 4.5 deg/frame rotation;
+//   town_stop       the first stop: 6 frames before the first frame whose true
+//                   step is under 1 mm to 8 after (the car stands while its
+//                   body pitches by 0.01-0.2 deg per frame; session 11).
 // Bounds (issue 12): no frame reports success with a rotation error over 1
 // deg or a translation error over 10 % of its true step (the step floored at
 // 5 cm: a standing camera has no step to take a share of); at most 1 % of
@@ -17,6 +20,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <sstream>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -52,6 +57,21 @@ std::string Name(const ::testing::TestParamInfo<Case>& info) {
 double RotationRateDeg(const sim::Poses& T, int i) {
   return RotationAngle((T[static_cast<std::size_t>(i - 1)].inverse() * T[static_cast<std::size_t>(i)])
                            .linear()) / kDeg;
+}
+
+// [first, last] frames of the first stop (header); false without one.
+bool FindStop(const sim::Poses& T, int* first, int* last) {
+  const int n = static_cast<int>(T.size());
+  for (int i = 1; i < n; ++i) {
+    const double step = (T[static_cast<std::size_t>(i - 1)].inverse() * T[static_cast<std::size_t>(i)])
+                            .translation().norm();
+    if (step < 1e-3) {
+      *first = std::max(0, i - 6);
+      *last = std::min(n - 1, i + 8);
+      return true;
+    }
+  }
+  return false;
 }
 
 // [first, last] frames of the piece (header).
@@ -91,10 +111,16 @@ TEST_P(ScenarioPiece, NoConfidentWrongMotionAndRecovers) {
   std::string base = c.scenario;
   const bool nuisance = base.size() > 9 && base.substr(base.size() - 9) == "_nuisance";
   if (nuisance) base = base.substr(0, base.size() - 9);
+  const bool stop = base.size() > 5 && base.substr(base.size() - 5) == "_stop";
+  if (stop) base = base.substr(0, base.size() - 5);
   auto sc = sim::MakeScenario(base, 300, kSeed);
   ASSERT_TRUE(sc.ok()) << sc.status().ToString();
   int first = 0, last = 0;
-  FindPiece(base, sc->T_world_cam, &first, &last);
+  if (stop) {
+    ASSERT_TRUE(FindStop(sc->T_world_cam, &first, &last)) << base << " has no stop";
+  } else {
+    FindPiece(base, sc->T_world_cam, &first, &last);
+  }
   ASSERT_GT(last - first, 10);
 
   auto pipe = testing::BuildPreset(c.preset, sc->camera);
@@ -153,6 +179,54 @@ TEST_P(ScenarioPiece, NoConfidentWrongMotionAndRecovers) {
   EXPECT_LE(max_run, 3);
 }
 
+// pipeline.stationary_points (session 11): best on town seed 3's first stop
+// (the car stands 6 frames while its body pitches 0.21 -> 0.015 deg per
+// frame). On "fit" best's post-fit rigidity test keeps the points that agree
+// with the fitted 5-7 mm translation and the stationary test then finds it
+// significant (measured on this piece: every standing frame after the first
+// reported moving by > 1 mm on "fit", none on "before_fit"); on "before_fit"
+// at most one may be.
+TEST(StationaryPoints, BeforeFitReportsTheStandingFramesOfAStop) {
+  constexpr std::uint64_t seed = 3;
+  auto sc = sim::MakeScenario("town", 300, seed);
+  ASSERT_TRUE(sc.ok()) << sc.status().ToString();
+  int first = 0, last = 0;
+  ASSERT_TRUE(FindStop(sc->T_world_cam, &first, &last));
+  std::ifstream in(std::string(VO_SOURCE_DIR) + "/configs/best.yaml");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string yaml = text.str();
+  const std::size_t at = yaml.find("pipeline:\n");
+  ASSERT_NE(at, std::string::npos);
+  int moving_when_standing[2] = {0, 0};
+  for (int variant = 0; variant < 2; ++variant) {
+    std::string y = yaml;
+    if (variant == 1) y.insert(at + 10, "  stationary_points: before_fit\n");
+    auto root = ConfigNode::LoadString(y, "best.yaml (test)");
+    ASSERT_TRUE(root.ok()) << root.status().ToString();
+    auto pipe = testing::BuildFromConfig(*root, sc->camera);
+    ASSERT_TRUE(pipe.ok()) << pipe.status().ToString();
+    for (int k = first; k <= last; ++k) {
+      StereoFrame f;
+      ASSERT_TRUE(sim::RenderStereo(*sc->world, sc->camera, sc->T_world_cam[static_cast<std::size_t>(k)],
+                                    sim::RenderOptions(), seed * 1000003ull + static_cast<std::uint64_t>(k), &f)
+                      .ok());
+      f.index = k - first;
+      f.timestamp = sc->frame_interval_s * (k - first);
+      auto r = pipe->Process(f);
+      ASSERT_TRUE(r.ok()) << r.status().ToString();
+      if (k == first || !r->success) continue;
+      const double step = (sc->T_world_cam[static_cast<std::size_t>(k - 1)].inverse() *
+                           sc->T_world_cam[static_cast<std::size_t>(k)]).translation().norm();
+      if (step < 1e-3 && r->T_prev_curr.translation().norm() > 1e-3) ++moving_when_standing[variant];
+    }
+  }
+  std::printf("[best town seed 3 frames %d-%d] standing frames reported moving by > 1 mm: "
+              "stationary_points fit %d, before_fit %d\n",
+              first, last, moving_when_standing[0], moving_when_standing[1]);
+  EXPECT_LE(moving_when_standing[1], 1);
+}
+
 INSTANTIATE_TEST_SUITE_P(
     Issue12, ScenarioPiece,
     ::testing::Values(Case{"best", "town", ""}, Case{"best", "town_nuisance", "FAST+BRIEF under 3 px blur: 3 wrong successes at the corner, worst 1.2 deg (docs/results.md, issue 12; 4 before session 8)"},
@@ -162,7 +236,10 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{"jpl", "rover", ""}, Case{"jpl", "handheld", ""},
                       Case{"johansson", "town", ""}, Case{"johansson", "town_nuisance", "FAST+BRIEF under 3 px blur: 2 wrong successes at the corner, worst 1.2 deg (docs/results.md, issue 12; 3 before session 10)"},
                       Case{"johansson", "highway", ""}, Case{"johansson", "rover", ""},
-                      Case{"johansson", "handheld", ""}),  // open gap until session 10's pixel residual
+                      Case{"johansson", "handheld", ""},  // open gap until session 10's pixel residual
+                      Case{"best", "town_stop", "the braking frame before the stop (12 mm step, pitch onset): 6.0 mm translation error, 12 % of the 5 cm floor (docs/results.md, Session 11)"},
+                      Case{"jpl", "town_stop", ""},
+                      Case{"johansson", "town_stop", "the braking frame before the stop (12 mm step, pitch onset): 5.4 mm translation error, 10.8 % of the 5 cm floor (docs/results.md, Session 11)"}),
     Name);
 
 }  // namespace
