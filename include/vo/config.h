@@ -162,7 +162,6 @@ Status ViolatedConstraint(const std::string& field, const std::string& value,
       return ::vo::internal::ViolatedConstraint(field, ::vo::internal::ValueToString(value), #cond); \
   } while (0)
 
-
 namespace internal {
 /// The three fields of a running disparity-offset prior (ml, lm_cloud,
 /// window_ba: disparity_offset_initial finite, _sigma > 0, _min_sigma > 0).

@@ -139,7 +139,8 @@ struct Pipeline::Impl {
     std::vector<StereoFeature> P, Q;
     std::vector<std::uint8_t> inlier;
     /// The inliers the fit started from (before the kAfterFit rejectors,
-    /// which select by the fitted motion): the stationary test's points.
+    /// which select by the fitted motion): the stationary test's points
+    /// with stationary_points "before_fit" (kept only then).
     std::vector<std::uint8_t> inlier_before_fit;
     std::vector<std::size_t> head_offset;
     MotionEstimate estimate;
@@ -394,7 +395,7 @@ Status Pipeline::Impl::Fit(const MotionPrior& prior, std::vector<StageSummary>* 
   fp.prior = &prior;
   fp.frame_sequence = frame_sequence;
   fp.solves = &solves_this_frame;
-  w.inlier_before_fit = w.inlier;
+  if (options.stationary_points == "before_fit") w.inlier_before_fit = w.inlier;
   // The reference head's kAfterFit rejectors see every head's points.
   VO_RETURN_IF_ERROR(internal::FitWithRefits(solvers, heads.front().rejectors, options.max_refits,
                                              fp, &w.estimate, summaries));

@@ -59,6 +59,17 @@ double RotationRateDeg(const sim::Poses& T, int i) {
                            .linear()) / kDeg;
 }
 
+// Frame k of the scenario, rendered and stamped as frame k - first of a piece.
+Status RenderPieceFrame(const sim::Scenario& sc, int k, int first, const sim::RenderOptions& ro,
+                        std::uint64_t seed, StereoFrame* f) {
+  VO_RETURN_IF_ERROR(sim::RenderStereo(*sc.world, sc.camera,
+                                       sc.T_world_cam[static_cast<std::size_t>(k)], ro,
+                                       seed * 1000003ull + static_cast<std::uint64_t>(k), f));
+  f->index = k - first;
+  f->timestamp = sc.frame_interval_s * (k - first);
+  return OkStatus();
+}
+
 // [first, last] frames of the first stop (header); false without one.
 bool FindStop(const sim::Poses& T, int* first, int* last) {
   const int n = static_cast<int>(T.size());
@@ -137,11 +148,7 @@ TEST_P(ScenarioPiece, NoConfidentWrongMotionAndRecovers) {
   std::string first_wrong;
   for (int k = first; k <= last; ++k) {
     StereoFrame f;
-    ASSERT_TRUE(sim::RenderStereo(*sc->world, sc->camera, sc->T_world_cam[static_cast<std::size_t>(k)],
-                                  ro, kSeed * 1000003ull + static_cast<std::uint64_t>(k), &f)
-                    .ok());
-    f.index = k - first;
-    f.timestamp = sc->frame_interval_s * (k - first);
+    ASSERT_TRUE(RenderPieceFrame(*sc, k, first, ro, kSeed, &f).ok());
     auto r = pipe->Process(f);
     ASSERT_TRUE(r.ok()) << r.status().ToString();
     if (k == first) continue;
@@ -208,11 +215,7 @@ TEST(StationaryPoints, BeforeFitReportsTheStandingFramesOfAStop) {
     ASSERT_TRUE(pipe.ok()) << pipe.status().ToString();
     for (int k = first; k <= last; ++k) {
       StereoFrame f;
-      ASSERT_TRUE(sim::RenderStereo(*sc->world, sc->camera, sc->T_world_cam[static_cast<std::size_t>(k)],
-                                    sim::RenderOptions(), seed * 1000003ull + static_cast<std::uint64_t>(k), &f)
-                      .ok());
-      f.index = k - first;
-      f.timestamp = sc->frame_interval_s * (k - first);
+      ASSERT_TRUE(RenderPieceFrame(*sc, k, first, sim::RenderOptions(), seed, &f).ok());
       auto r = pipe->Process(f);
       ASSERT_TRUE(r.ok()) << r.status().ToString();
       if (k == first || !r->success) continue;
