@@ -12,9 +12,8 @@
 
 #include <cmath>
 #include <cstring>
-#include <random>
-
 #include <opencv2/imgproc.hpp>
+#include <random>
 
 namespace vo {
 namespace {
@@ -78,43 +77,78 @@ Status BriefExtractor::Smooth(const cv::Mat& image, cv::Mat* smoothed) const {
   return OkStatus();
 }
 
-bool BriefExtractor::DescribeSmoothed(const cv::Mat& smoothed, double u, double v,
-                                      std::uint8_t out[kBriefBytes]) const {
+namespace {
+
+// Byte offsets of each test's two samples from the patch centre in an image
+// whose rows are `step` bytes apart (computed once per image, not per test).
+void PatternOffsets(const std::vector<BriefExtractor::Test>& pattern, std::ptrdiff_t step,
+                    std::ptrdiff_t* offsets) {
+  for (std::size_t k = 0; k < pattern.size(); ++k) {
+    offsets[2 * k] = pattern[k].dv1 * step + pattern[k].du1;
+    offsets[2 * k + 1] = pattern[k].dv2 * step + pattern[k].du2;
+  }
+}
+
+// The patch centre of the rounded (u, v), or false when the patch would read
+// outside the image.
+bool PatchCentre(const cv::Mat& smoothed, double u, double v, int lim, const std::uint8_t** c) {
   if (!std::isfinite(u) || !std::isfinite(v)) return false;
   const long cu = std::lround(u), cv_ = std::lround(v);
-  const int lim = half_ - 1;
   if (cu - lim < 0 || cv_ - lim < 0 || cu + lim >= smoothed.cols || cv_ + lim >= smoothed.rows) {
-    return false;  // the patch would read outside the image
+    return false;
   }
-  const std::uint8_t* c = smoothed.ptr<std::uint8_t>(static_cast<int>(cv_)) + cu;
-  const std::ptrdiff_t step = static_cast<std::ptrdiff_t>(smoothed.step[0]);
+  *c = smoothed.ptr<std::uint8_t>(static_cast<int>(cv_)) + cu;
+  return true;
+}
+
+// bit i = smoothed(p1_i) < smoothed(p2_i), LSB first.
+void DescribeAt(const std::uint8_t* c, const std::ptrdiff_t* offsets,
+                std::uint8_t out[kBriefBytes]) {
   for (int byte = 0; byte < kBriefBytes; ++byte) {
     std::uint8_t bits = 0;
+    const std::ptrdiff_t* o = offsets + 16 * byte;
     for (int bit = 0; bit < 8; ++bit) {
-      const Test& t = pattern_[byte * 8 + bit];
-      const std::uint8_t a = c[t.dv1 * step + t.du1];
-      const std::uint8_t b = c[t.dv2 * step + t.du2];
-      bits |= static_cast<std::uint8_t>((a < b) << bit);
+      bits |= static_cast<std::uint8_t>((c[o[2 * bit]] < c[o[2 * bit + 1]]) << bit);
     }
     out[byte] = bits;
   }
+}
+
+}  // namespace
+
+bool BriefExtractor::DescribeSmoothed(const cv::Mat& smoothed, double u, double v,
+                                      std::uint8_t out[kBriefBytes]) const {
+  const std::uint8_t* c = nullptr;
+  if (!PatchCentre(smoothed, u, v, half_ - 1, &c)) return false;
+  std::ptrdiff_t offsets[16 * kBriefBytes];
+  PatternOffsets(pattern_, static_cast<std::ptrdiff_t>(smoothed.step[0]), offsets);
+  DescribeAt(c, offsets, out);
   return true;
 }
 
 Status BriefExtractor::Compute(const cv::Mat& image, std::vector<Feature2D>* features,
                                cv::Mat* descriptors) const {
-  if (features == nullptr || descriptors == nullptr) {
+  cv::Mat smoothed;
+  return Compute(image, features, descriptors, &smoothed);
+}
+
+Status BriefExtractor::Compute(const cv::Mat& image, std::vector<Feature2D>* features,
+                               cv::Mat* descriptors, cv::Mat* scratch) const {
+  if (features == nullptr || descriptors == nullptr || scratch == nullptr) {
     return InvalidArgumentError("BriefExtractor::Compute: null output");
   }
-  cv::Mat smoothed;
-  VO_RETURN_IF_ERROR(Smooth(image, &smoothed));
+  VO_RETURN_IF_ERROR(Smooth(image, scratch));
+  const cv::Mat& smoothed = *scratch;
+  std::ptrdiff_t offsets[16 * kBriefBytes];
+  PatternOffsets(pattern_, static_cast<std::ptrdiff_t>(smoothed.step[0]), offsets);
   cv::Mat desc(static_cast<int>(features->size()), kBriefBytes, CV_8U);
   std::size_t kept = 0;
   for (std::size_t i = 0; i < features->size(); ++i) {
     const Feature2D& f = (*features)[i];
-    if (DescribeSmoothed(smoothed, f.uv.x(), f.uv.y(), desc.ptr<std::uint8_t>(static_cast<int>(kept)))) {
-      (*features)[kept++] = f;
-    }
+    const std::uint8_t* c = nullptr;
+    if (!PatchCentre(smoothed, f.uv.x(), f.uv.y(), half_ - 1, &c)) continue;
+    DescribeAt(c, offsets, desc.ptr<std::uint8_t>(static_cast<int>(kept)));
+    (*features)[kept++] = f;
   }
   features->resize(kept);
   *descriptors = kept > 0 ? desc.rowRange(0, static_cast<int>(kept)).clone() : cv::Mat();
@@ -134,6 +168,21 @@ int HammingDistance(const std::uint8_t* a, const std::uint8_t* b) {
   std::memcpy(y, b, sizeof(y));
   return __builtin_popcountll(x[0] ^ y[0]) + __builtin_popcountll(x[1] ^ y[1]) +
          __builtin_popcountll(x[2] ^ y[2]) + __builtin_popcountll(x[3] ^ y[3]);
+}
+
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__linux__)
+__attribute__((target_clones("popcnt", "default")))
+#endif
+void HammingDistances(const std::uint8_t* query, const std::uint8_t* const* rows, int n,
+                      int* out) {
+  std::uint64_t q[4];
+  std::memcpy(q, query, sizeof(q));
+  for (int k = 0; k < n; ++k) {
+    std::uint64_t y[4];
+    std::memcpy(y, rows[k], sizeof(y));
+    out[k] = __builtin_popcountll(q[0] ^ y[0]) + __builtin_popcountll(q[1] ^ y[1]) +
+             __builtin_popcountll(q[2] ^ y[2]) + __builtin_popcountll(q[3] ^ y[3]);
+  }
 }
 
 }  // namespace vo

@@ -234,7 +234,8 @@ class FastGridDetectorImpl final : public FastGridDetector {
     if (static_cast<int>(all.size()) > options_.max_features) all.resize(options_.max_features);
     out->features = std::move(all);
     if (brief_) {
-      VO_RETURN_IF_ERROR(brief_->Compute(image, &out->features, &out->descriptors));
+      VO_RETURN_IF_ERROR(
+          brief_->Compute(image, &out->features, &out->descriptors, &brief_smoothed_));
     }
     out->level = L;
     if (L > 0) {
@@ -249,6 +250,7 @@ class FastGridDetectorImpl final : public FastGridDetector {
 
   FastGridOptions options_;
   std::unique_ptr<BriefExtractor> brief_;
+  cv::Mat brief_smoothed_;  // BRIEF's smoothed image, its buffer kept between frames
   int level_ = -1;   // detection level in use (-1: not chosen yet)
   int pending_ = 0;  // frames in a row whose measure asked for another level
   std::array<SideState, 2> sides_;

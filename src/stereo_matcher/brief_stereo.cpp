@@ -31,16 +31,26 @@ Status CheckDescriptors(const FeatureSet& set, const char* what) {
   return OkStatus();
 }
 
-// Features sorted by row for the box search.
+// Features sorted by row for the box search, their positions and descriptor
+// rows in that order (contiguous: the candidate scan is the matcher's hot
+// loop).
 struct RowIndex {
   std::vector<int> order;
-  std::vector<double> v;
-  explicit RowIndex(const std::vector<Feature2D>& f) : order(f.size()) {
+  std::vector<double> u, v;
+  std::vector<const std::uint8_t*> rows;
+  explicit RowIndex(const FeatureSet& set) : order(set.features.size()) {
+    const std::vector<Feature2D>& f = set.features;
     std::iota(order.begin(), order.end(), 0);
     std::stable_sort(order.begin(), order.end(),
                      [&](int a, int b) { return f[a].uv.y() < f[b].uv.y(); });
+    u.reserve(f.size());
     v.reserve(f.size());
-    for (int i : order) v.push_back(f[i].uv.y());
+    rows.reserve(f.size());
+    for (int i : order) {
+      u.push_back(f[i].uv.x());
+      v.push_back(f[i].uv.y());
+      rows.push_back(set.descriptors.ptr<std::uint8_t>(i));
+    }
   }
   std::pair<std::size_t, std::size_t> Range(double lo, double hi) const {
     return {static_cast<std::size_t>(std::lower_bound(v.begin(), v.end(), lo) - v.begin()),
@@ -87,37 +97,44 @@ class BriefStereoMatcherImpl final : public BriefStereoMatcher {
     // Disparity window from the depth range (eq. 3.7: d = f b / Z).
     const double fb = camera.fx * camera.baseline;
     const double d_min = fb / options_.max_depth, d_max = fb / options_.min_depth;
-    const RowIndex right_rows(right.features), left_rows(left.features);
+    const RowIndex right_rows(right), left_rows(left);
 
-    auto in_box = [&](const Eigen::Vector2d& l, const Eigen::Vector2d& r) {
-      const double d = l.x() - r.x();
-      return d >= d_min && d <= d_max && std::abs(l.y() - r.y()) <= options_.max_dy;
+    // The best match of (x, y) among `rows`' features in its box (same row
+    // +- max_dy, disparity in [d_min, d_max]); `left_side`: (x, y) is a left
+    // feature and the candidates right ones. Candidates are offered in row
+    // order, so ties go to the first in that order.
+    std::vector<int> cand, dist;
+    std::vector<const std::uint8_t*> cand_rows;
+    auto best_in = [&](const RowIndex& rows, double x, double y, const std::uint8_t* desc,
+                       bool left_side) {
+      const auto [lo, hi] = rows.Range(y - options_.max_dy, y + options_.max_dy);
+      cand.clear();
+      cand_rows.clear();
+      for (std::size_t k = lo; k < hi; ++k) {
+        const double d = left_side ? x - rows.u[k] : rows.u[k] - x;
+        const double dy = left_side ? y - rows.v[k] : rows.v[k] - y;
+        if (d >= d_min && d <= d_max && std::abs(dy) <= options_.max_dy) {
+          cand.push_back(rows.order[k]);
+          cand_rows.push_back(rows.rows[k]);
+        }
+      }
+      dist.resize(cand.size());
+      HammingDistances(desc, cand_rows.data(), static_cast<int>(cand.size()), dist.data());
+      Best b;
+      for (std::size_t k = 0; k < cand.size(); ++k) b.Offer(cand[k], dist[k]);
+      return b;
     };
     auto best_right_for = [&](int i) {
-      Best b;
       const Eigen::Vector2d& l = left.features[i].uv;
-      const auto [lo, hi] = right_rows.Range(l.y() - options_.max_dy, l.y() + options_.max_dy);
-      const std::uint8_t* dl = left.descriptors.ptr<std::uint8_t>(i);
-      for (std::size_t k = lo; k < hi; ++k) {
-        const int j = right_rows.order[k];
-        if (!in_box(l, right.features[j].uv)) continue;
-        b.Offer(j, HammingDistance(dl, right.descriptors.ptr<std::uint8_t>(j)));
-      }
-      return b;
+      return best_in(right_rows, l.x(), l.y(), left.descriptors.ptr<std::uint8_t>(i), true);
     };
     std::vector<int> best_left_memo(right.size(), -2);
     auto best_left_for = [&](int j) {
       if (best_left_memo[j] != -2) return best_left_memo[j];
-      Best b;
       const Eigen::Vector2d& r = right.features[j].uv;
-      const auto [lo, hi] = left_rows.Range(r.y() - options_.max_dy, r.y() + options_.max_dy);
-      const std::uint8_t* dr = right.descriptors.ptr<std::uint8_t>(j);
-      for (std::size_t k = lo; k < hi; ++k) {
-        const int i = left_rows.order[k];
-        if (!in_box(left.features[i].uv, r)) continue;
-        b.Offer(i, HammingDistance(left.descriptors.ptr<std::uint8_t>(i), dr));
-      }
-      return best_left_memo[j] = b.index;
+      return best_left_memo[j] =
+                 best_in(left_rows, r.x(), r.y(), right.descriptors.ptr<std::uint8_t>(j), false)
+                     .index;
     };
 
     const bool subpixel =
@@ -152,8 +169,9 @@ class BriefStereoMatcherImpl final : public BriefStereoMatcher {
       if (subpixel) {
         // Along the left's row (rectified): the right position of the left's patch.
         Eigen::Vector2d r;
-        if (!RefineByPatchSsd(frame.left(), fl.uv, frame.right(), Eigen::Vector2d(fr.uv.x(), fl.uv.y()),
-                              options_.subpixel_window, options_.subpixel_search, 0, &r)) {
+        if (!RefineByPatchSsd(frame.left(), fl.uv, frame.right(),
+                              Eigen::Vector2d(fr.uv.x(), fl.uv.y()), options_.subpixel_window,
+                              options_.subpixel_search, 0, &r)) {
           ++stats_.rejected_subpixel;
           continue;
         }

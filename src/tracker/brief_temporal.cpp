@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <vector>
 
 #include "correlation/patch_refine.h"
@@ -37,21 +38,47 @@ Status CheckFrame(const FrameState& f, bool need_right, const char* what) {
     const bool left_ok = s.left_index >= 0 && s.left_index < f.left_features.descriptors.rows;
     const bool right_ok = s.right_index >= 0 && s.right_index < f.right_features.descriptors.rows;
     if (!left_ok || (need_right && !right_ok)) {
-      return FailedPreconditionError(
-          std::string("brief_temporal: ") + what + " stereo feature " + std::to_string(k) +
-          " has no descriptor (left_index " + std::to_string(s.left_index) + ", right_index " +
-          std::to_string(s.right_index) + "; descriptor rows " +
-          std::to_string(f.left_features.descriptors.rows) + "/" +
-          std::to_string(f.right_features.descriptors.rows) + ")");
+      return FailedPreconditionError(std::string("brief_temporal: ") + what + " stereo feature " +
+                                     std::to_string(k) + " has no descriptor (left_index " +
+                                     std::to_string(s.left_index) + ", right_index " +
+                                     std::to_string(s.right_index) + "; descriptor rows " +
+                                     std::to_string(f.left_features.descriptors.rows) + "/" +
+                                     std::to_string(f.right_features.descriptors.rows) + ")");
     }
   }
   return OkStatus();
 }
 
+// The current frame's stereo features sorted by left row, with their left and
+// right positions and descriptor rows in that order (the candidate scan's data,
+// contiguous).
+struct CurrentByRow {
+  std::vector<int> order;
+  std::vector<double> lu, lv, ru, rv;
+  std::vector<const std::uint8_t*> left_rows, right_rows;
+  CurrentByRow(const FrameState& curr, bool with_right) : order(curr.stereo.size()) {
+    const std::vector<StereoFeature>& s = curr.stereo;
+    std::iota(order.begin(), order.end(), 0);
+    std::stable_sort(order.begin(), order.end(),
+                     [&](int a, int b) { return s[a].left.uv.y() < s[b].left.uv.y(); });
+    for (int j : order) {
+      lu.push_back(s[j].left.uv.x());
+      lv.push_back(s[j].left.uv.y());
+      ru.push_back(s[j].right.uv.x());
+      rv.push_back(s[j].right.uv.y());
+      left_rows.push_back(Row(curr.left_features, s[j].left_index));
+      right_rows.push_back(with_right ? Row(curr.right_features, s[j].right_index) : nullptr);
+    }
+  }
+  std::pair<std::size_t, std::size_t> Range(double lo, double hi) const {
+    return {static_cast<std::size_t>(std::lower_bound(lv.begin(), lv.end(), lo) - lv.begin()),
+            static_cast<std::size_t>(std::upper_bound(lv.begin(), lv.end(), hi) - lv.begin())};
+  }
+};
+
 class BriefTemporalTracker final : public Tracker {
  public:
-  explicit BriefTemporalTracker(const BriefTemporalOptions& o)
-      : options_(o) {}
+  explicit BriefTemporalTracker(const BriefTemporalOptions& o) : options_(o) {}
   std::string name() const override { return "brief_temporal"; }
   void WriteOptions(cv::FileStorage* fs) const override { vo::WriteOptions(options_, fs); }
   TrackerMode mode() const override { return TrackerMode::kMatchStereoFeatures; }
@@ -85,7 +112,8 @@ class BriefTemporalTracker final : public Tracker {
           cl[i] += cam.ProjectLeft(p) - cam.ProjectLeft(s.p_cam);
           cr[i] += cam.ProjectRight(p) - cam.ProjectRight(s.p_cam);
           if (options_.box_sigma_multiplier > 0.0) {
-            half[i] = BoxHalf(PredictedPixelCovariance(s, p, T_curr_prev, input.prediction_covariance, cam));
+            half[i] = BoxHalf(
+                PredictedPixelCovariance(s, p, T_curr_prev, input.prediction_covariance, cam));
           }
         }
       }
@@ -96,36 +124,57 @@ class BriefTemporalTracker final : public Tracker {
     constexpr int kNone = std::numeric_limits<int>::max();
     std::vector<int> best_j(np, -1), best_cost(np, kNone), second_cost(np, kNone);
     std::vector<int> best_i_for_j(nc, -1), best_cost_for_j(nc, kNone);
+    const CurrentByRow rows(curr, right);
+    std::vector<int> cand, dist_l, dist_r;
+    std::vector<const std::uint8_t*> cand_l, cand_r;
     for (int i = 0; i < np; ++i) {
       const double bx = half[i].x(), by = half[i].y();
       const StereoFeature& a = prev.stereo[i];
-      const std::uint8_t* al = Row(prev.left_features, a.left_index);
-      const std::uint8_t* ar = right ? Row(prev.right_features, a.right_index) : nullptr;
-      for (int j = 0; j < nc; ++j) {
-        const StereoFeature& b = curr.stereo[j];
-        if (std::abs(b.left.uv.x() - cl[i].x()) > bx || std::abs(b.left.uv.y() - cl[i].y()) > by) {
+      // Candidates: the current features in i's box(es), found by row (the
+      // search range is widened by 1 px and the box tested exactly below).
+      const auto [lo, hi] = rows.Range(cl[i].y() - by - 1.0, cl[i].y() + by + 1.0);
+      cand.clear();
+      cand_l.clear();
+      cand_r.clear();
+      for (std::size_t k = lo; k < hi; ++k) {
+        if (std::abs(rows.lu[k] - cl[i].x()) > bx || std::abs(rows.lv[k] - cl[i].y()) > by) {
           continue;
         }
-        if (right && (std::abs(b.right.uv.x() - cr[i].x()) > bx ||
-                      std::abs(b.right.uv.y() - cr[i].y()) > by)) {
+        if (right &&
+            (std::abs(rows.ru[k] - cr[i].x()) > bx || std::abs(rows.rv[k] - cr[i].y()) > by)) {
           continue;
         }
-        const int dl = HammingDistance(al, Row(curr.left_features, b.left_index));
+        cand.push_back(rows.order[k]);
+        cand_l.push_back(rows.left_rows[k]);
+        if (right) cand_r.push_back(rows.right_rows[k]);
+      }
+      const int n = static_cast<int>(cand.size());
+      dist_l.resize(cand.size());
+      HammingDistances(Row(prev.left_features, a.left_index), cand_l.data(), n, dist_l.data());
+      if (right) {
+        dist_r.resize(cand.size());
+        HammingDistances(Row(prev.right_features, a.right_index), cand_r.data(), n, dist_r.data());
+      }
+      for (int k = 0; k < n; ++k) {
+        const int j = cand[k];
+        const int dl = dist_l[k];
         if (dl > options_.max_distance) continue;
         int cost = dl;
         if (right) {
-          const int dr = HammingDistance(ar, Row(curr.right_features, b.right_index));
+          const int dr = dist_r[k];
           if (dr > options_.max_distance) continue;
           cost += dr;
         }
-        if (cost < best_cost[i]) {
+        // Candidates come in row order; ties go to the lowest j, as in a scan
+        // over all j in index order.
+        if (cost < best_cost[i] || (cost == best_cost[i] && j < best_j[i])) {
           second_cost[i] = best_cost[i];
           best_cost[i] = cost;
           best_j[i] = j;
         } else if (cost < second_cost[i]) {
           second_cost[i] = cost;
         }
-        if (cost < best_cost_for_j[j]) {
+        if (cost < best_cost_for_j[j]) {  // i runs in index order: ties go to the lowest i
           best_cost_for_j[j] = cost;
           best_i_for_j[j] = i;
         }

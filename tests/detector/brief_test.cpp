@@ -2,6 +2,7 @@
 // Copyright (c) 2026 The vo authors. BSD-3-Clause.
 #include "vo/descriptor/brief.h"
 
+#include <cstring>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -164,6 +165,44 @@ TEST(Brief, DropsFeaturesWhosePatchDoesNotFit) {
   EXPECT_TRUE(d.empty());
   EXPECT_FALSE(ex->Compute(cv::Mat(), &none, &d).ok());
   EXPECT_FALSE(ex->Compute(cv::Mat(10, 10, CV_32F), &none, &d).ok());
+}
+
+TEST(Brief, BatchHammingEqualsPairwise) {
+  std::mt19937 rng(7);
+  std::vector<std::uint8_t> q(kBriefBytes), rows(kBriefBytes * 9);
+  for (auto& x : q) x = static_cast<std::uint8_t>(rng());
+  for (auto& x : rows) x = static_cast<std::uint8_t>(rng());
+  std::memcpy(rows.data() + 4 * kBriefBytes, q.data(), kBriefBytes);  // one identical row
+  std::vector<const std::uint8_t*> ptrs;
+  for (int k = 8; k >= 0; --k) ptrs.push_back(rows.data() + k * kBriefBytes);  // any order
+  std::vector<int> out(9, -1);
+  HammingDistances(q.data(), ptrs.data(), 9, out.data());
+  for (int k = 0; k < 9; ++k) EXPECT_EQ(out[k], HammingDistance(q.data(), ptrs[k])) << k;
+  EXPECT_EQ(out[4], 0);
+  HammingDistances(q.data(), ptrs.data(), 0, nullptr);  // empty list: nothing read or written
+}
+
+TEST(Brief, ComputeWithAScratchImageEqualsCompute) {
+  auto ex = BriefExtractor::Create();
+  ASSERT_TRUE(ex.ok());
+  const cv::Mat a = Texture(320, 200, 11), b = Texture(200, 120, 12);
+  cv::Mat scratch;
+  for (const cv::Mat& img : {a, b, a}) {  // the scratch changes size and back
+    std::vector<Feature2D> f1 = Grid(img.cols, img.rows, 10, 13), f2 = f1;
+    cv::Mat d1, d2;
+    ASSERT_TRUE(ex->Compute(img, &f1, &d1).ok());
+    ASSERT_TRUE(ex->Compute(img, &f2, &d2, &scratch).ok());
+    ASSERT_EQ(f1.size(), f2.size());
+    ASSERT_FALSE(f1.empty());
+    ASSERT_EQ(d1.size(), d2.size());
+    EXPECT_EQ(cv::norm(d1, d2, cv::NORM_INF), 0.0);
+    std::uint8_t one[kBriefBytes];
+    ASSERT_TRUE(ex->DescribeSmoothed(scratch, f2[3].uv.x(), f2[3].uv.y(), one));
+    EXPECT_EQ(std::memcmp(one, d2.ptr<std::uint8_t>(3), kBriefBytes), 0);
+  }
+  std::vector<Feature2D> f;
+  cv::Mat d;
+  EXPECT_FALSE(ex->Compute(a, &f, &d, nullptr).ok());
 }
 
 }  // namespace

@@ -61,6 +61,11 @@ class BriefExtractor {
   /// fit (order of the rest kept), and writes an N x 32 CV_8U matrix.
   Status Compute(const cv::Mat& image, std::vector<Feature2D>* features,
                  cv::Mat* descriptors) const;
+  /// The same, smoothing into the caller's `scratch` image, which keeps its
+  /// buffer from call to call (a detector owns one: no per-frame allocation).
+  /// Output identical to Compute() above.
+  Status Compute(const cv::Mat& image, std::vector<Feature2D>* features, cv::Mat* descriptors,
+                 cv::Mat* scratch) const;
 
   /// One binary test: bit = I(centre + (du1, dv1)) < I(centre + (du2, dv2)).
   struct Test {
@@ -78,5 +83,12 @@ class BriefExtractor {
 
 /// Hamming distance between two 32-byte descriptors (4 x 64-bit popcount).
 int HammingDistance(const std::uint8_t* a, const std::uint8_t* b);
+
+/// Hamming distances from `query` to n descriptors: out[k] =
+/// HammingDistance(query, rows[k]). One call per candidate list instead of one
+/// per pair (the single-pair function is dispatched at load time and cannot be
+/// inlined into a matcher's loop).
+void HammingDistances(const std::uint8_t* query, const std::uint8_t* const* rows, int n,
+                      int* out);
 
 }  // namespace vo
