@@ -408,7 +408,9 @@ void AccumulateReducedPoint(const ReprojPoint& pt, const Matrix43d& Jp_x, const 
   const Eigen::Matrix<double, 8, 3> Q = OrthonormalColumnBasis(A);
   const Eigen::Matrix<double, 8, K> Bp = B - Q * (Q.transpose() * B);
   const Eigen::Matrix<double, 8, 1> rpj = r - Q * (Q.transpose() * r);
-  *S += Bp.transpose() * Bp;
+  // lazyProduct: 7 + 8 + 7 is past Eigen's size threshold for coefficient-based
+  // products, and its packed GEMM for this 7x7 was 5 % of best's frame (perf).
+  S->noalias() += Bp.transpose().lazyProduct(Bp);
   const Eigen::Matrix<double, K, 1> score = Bp.transpose() * rpj;
   *b += score;
   if (meat != nullptr) meat->Add(score);

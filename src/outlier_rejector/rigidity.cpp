@@ -29,34 +29,51 @@ class RigidityRejector final : public OutlierRejector {
   RigidityOptions options_;
 };
 
+// One point of the pair graph, copied out of its StereoFeature so the
+// all-pairs loop reads contiguous memory: position and the 6 distinct
+// entries of its (symmetric) 3x3 covariance (xx, xy, xz, yy, yz, zz).
+struct PointCov {
+  double p[3];
+  double c[6];
+};
+
+PointCov Pack(const StereoFeature& f) {
+  const Eigen::Matrix3d& C = f.covariance;
+  return {{f.p_cam.x(), f.p_cam.y(), f.p_cam.z()},
+          {C(0, 0), 0.5 * (C(0, 1) + C(1, 0)), 0.5 * (C(0, 2) + C(2, 0)), C(1, 1),
+           0.5 * (C(1, 2) + C(2, 1)), C(2, 2)}};
+}
+
+// Length of a - b and the variance of that length from the two covariances
+// (first-order: projection on the unit direction; trace / 3 when a == b).
+void LengthAndVariance(const PointCov& a, const PointCov& b, double* length, double* var) {
+  const double d0 = a.p[0] - b.p[0], d1 = a.p[1] - b.p[1], d2 = a.p[2] - b.p[2];
+  double s[6];
+  for (int k = 0; k < 6; ++k) s[k] = a.c[k] + b.c[k];
+  const double l2 = d0 * d0 + d1 * d1 + d2 * d2;
+  *length = std::sqrt(l2);
+  if (l2 > 0.0) {
+    const double q = d0 * (s[0] * d0 + s[1] * d1 + s[2] * d2) +
+                     d1 * (s[1] * d0 + s[3] * d1 + s[4] * d2) +
+                     d2 * (s[2] * d0 + s[4] * d1 + s[5] * d2);
+    *var = q / l2;  // u^T S u with u = d / |d|
+  } else {
+    *var = (s[0] + s[3] + s[5]) / 3.0;  // direction undefined
+  }
+}
+
 // a_ij of Doc 6.5 p.24: squared change in distance over its propagated
 // variance (first-order projection of the 3x3 covariances on the pair
 // directions).
-double PairScore(const StereoFeature& pi, const StereoFeature& pj, const StereoFeature& qi,
-                 const StereoFeature& qj) {
-  const Eigen::Vector3d dp = pi.p_cam - pj.p_cam;
-  const Eigen::Vector3d dq = qi.p_cam - qj.p_cam;
-  const double lp = dp.norm(), lq = dq.norm();
+double PairScore(const PointCov& pi, const PointCov& pj, const PointCov& qi, const PointCov& qj) {
+  double lp, vp, lq, vq;
+  LengthAndVariance(pi, pj, &lp, &vp);
+  LengthAndVariance(qi, qj, &lq, &vq);
   const double delta = lq - lp;
-  double var = 0.0;
-  if (lp > 0.0) {
-    const Eigen::Vector3d u = dp / lp;
-    var += u.dot((pi.covariance + pj.covariance) * u);
-  } else {
-    var += (pi.covariance + pj.covariance).trace() / 3.0;  // direction undefined
-  }
-  if (lq > 0.0) {
-    const Eigen::Vector3d v = dq / lq;
-    var += v.dot((qi.covariance + qj.covariance) * v);
-  } else {
-    var += (qi.covariance + qj.covariance).trace() / 3.0;
-  }
-  var = std::max(var, 1e-300);
-  return delta * delta / var;
+  return delta * delta / std::max(vp + vq, 1e-300);
 }
 
-Status RigidityRejector::DoReject(const RejectionInput& input,
-                                  std::vector<std::uint8_t>* inlier) {
+Status RigidityRejector::DoReject(const RejectionInput& input, std::vector<std::uint8_t>* inlier) {
   const auto& prev = *input.prev;
   const auto& curr = *input.curr;
   std::vector<int> ids;
@@ -72,17 +89,73 @@ Status RigidityRejector::DoReject(const RejectionInput& input,
   }
   const int n = static_cast<int>(ids.size());
   if (n <= options_.min_inliers) return OkStatus();
+  std::vector<PointCov> P(static_cast<std::size_t>(n)), Q(static_cast<std::size_t>(n));
+  for (int a = 0; a < n; ++a) {
+    P[a] = Pack(prev[ids[a]]);
+    Q[a] = Pack(curr[ids[a]]);
+  }
+
+  std::vector<char> alive(n, 1);
+  std::vector<double> sum(n, 0.0);
+  std::vector<int> count(n, 0);
+  auto eliminate = [&](auto&& score, auto&& for_each_edge) {
+    int remaining = n;
+    while (remaining > options_.min_inliers) {
+      int worst = -1;
+      double worst_score = -1.0;
+      for (int a = 0; a < n; ++a) {
+        if (!alive[a]) continue;
+        const double sa = score(a);
+        if (sa > worst_score) {
+          worst_score = sa;
+          worst = a;
+        }
+      }
+      if (worst < 0 || !(worst_score > options_.threshold)) break;
+      alive[worst] = 0;
+      --remaining;
+      (*inlier)[ids[worst]] = 0;
+      for_each_edge(worst, [&](int other, double e) {
+        if (!alive[other]) return;
+        sum[other] -= e;
+        --count[other];
+      });
+    }
+  };
+  auto mean = [&](int a) -> double { return count[a] == 0 ? 0.0 : sum[a] / count[a]; };
+
+  const bool all_pairs = options_.max_partners == 0 || options_.max_partners >= n - 1;
+  if (all_pairs && options_.score != "median") {
+    // Every pair, mean score: no graph is stored. Each feature's sum gets its
+    // pair scores in partner order (as a graph's edge list would), and a
+    // removed feature's scores are recomputed (session 12: building the
+    // n x (n - 1) edge lists was 6 % of best's frame).
+    for (int a = 0; a < n; ++a) {
+      count[a] = n - 1;
+      for (int b = a + 1; b < n; ++b) {
+        const double e = PairScore(P[a], P[b], Q[a], Q[b]);
+        sum[a] += e;
+        sum[b] += e;
+      }
+    }
+    eliminate(mean, [&](int w, auto&& visit) {
+      for (int o = 0; o < n; ++o) {
+        if (o == w) continue;
+        const int lo = std::min(w, o), hi = std::max(w, o);
+        visit(o, PairScore(P[lo], P[hi], Q[lo], Q[hi]));
+      }
+    });
+    return OkStatus();
+  }
 
   // Pair graph: all pairs, or max_partners random partners per feature.
   std::vector<std::vector<Edge>> adj(n);
   auto add = [&](int a, int b) {
-    const double s = PairScore(prev[ids[a]], prev[ids[b]], curr[ids[a]], curr[ids[b]]);
-    adj[a].push_back({b, s});
-    adj[b].push_back({a, s});
+    const double e = PairScore(P[a], P[b], Q[a], Q[b]);
+    adj[a].push_back({b, e});
+    adj[b].push_back({a, e});
   };
-  if (options_.max_partners == 0 || options_.max_partners >= n - 1) {
-    // Every feature ends with n - 1 edges (session 9 profile: growing them
-    // one by one was 1.7 % of best's time).
+  if (all_pairs) {
     for (std::vector<Edge>& edges : adj) edges.reserve(static_cast<std::size_t>(n - 1));
     for (int a = 0; a < n; ++a)
       for (int b = a + 1; b < n; ++b) add(a, b);
@@ -104,48 +177,28 @@ Status RigidityRejector::DoReject(const RejectionInput& input,
       }
     }
   }
-
-  std::vector<char> alive(n, 1);
-  std::vector<double> sum(n, 0.0);
-  std::vector<int> count(n, 0);
   for (int a = 0; a < n; ++a) {
     for (const Edge& e : adj[a]) {
       sum[a] += e.a;
       ++count[a];
     }
   }
-  const bool median = options_.score == "median";
   std::vector<double> buf;
-  auto score = [&](int a) -> double {
+  auto median = [&](int a) -> double {
     if (count[a] == 0) return 0.0;
-    if (!median) return sum[a] / count[a];
     buf.clear();
     for (const Edge& e : adj[a])
       if (alive[e.other]) buf.push_back(e.a);
     std::nth_element(buf.begin(), buf.begin() + buf.size() / 2, buf.end());
     return buf[buf.size() / 2];
   };
-  int remaining = n;
-  while (remaining > options_.min_inliers) {
-    int worst = -1;
-    double worst_score = -1.0;
-    for (int a = 0; a < n; ++a) {
-      if (!alive[a]) continue;
-      const double s = score(a);
-      if (s > worst_score) {
-        worst_score = s;
-        worst = a;
-      }
-    }
-    if (worst < 0 || !(worst_score > options_.threshold)) break;
-    alive[worst] = 0;
-    --remaining;
-    (*inlier)[ids[worst]] = 0;
-    for (const Edge& e : adj[worst]) {
-      if (!alive[e.other]) continue;
-      sum[e.other] -= e.a;
-      --count[e.other];
-    }
+  auto graph_edges = [&](int w, auto&& visit) {
+    for (const Edge& e : adj[w]) visit(e.other, e.a);
+  };
+  if (options_.score == "median") {
+    eliminate(median, graph_edges);
+  } else {
+    eliminate(mean, graph_edges);
   }
   return OkStatus();
 }
