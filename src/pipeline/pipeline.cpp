@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <unordered_map>
 #include <utility>
 
@@ -224,6 +225,18 @@ namespace {
 // count as a frozen camera.
 constexpr double kFrozenMinChangedShare = 0.001;
 
+// Whether two images are equal pixel for pixel (what cv::norm(a, b, NORM_INF)
+// == 0 says), row by row with an early exit: a moving camera's images differ
+// in the first row, and the full-image norm was ~0.4 ms per image (session 12).
+bool SameImage(const cv::Mat& a, const cv::Mat& b) {
+  if (a.size() != b.size() || a.type() != b.type()) return false;
+  const std::size_t bytes = static_cast<std::size_t>(a.cols) * a.elemSize();
+  for (int v = 0; v < a.rows; ++v) {
+    if (std::memcmp(a.ptr(v), b.ptr(v), bytes) != 0) return false;
+  }
+  return true;
+}
+
 double ChangedPixels(const cv::Mat& a, const cv::Mat& b) {
   cv::Mat diff;
   cv::compare(a, b, diff, cv::CMP_NE);
@@ -247,8 +260,8 @@ Pipeline::Impl::Repeats Pipeline::Impl::CompareWithPrevious(
       r.duplicate = false;
       continue;
     }
-    const bool same_left = cv::norm(frames[k].left, h.prev.left(), cv::NORM_INF) == 0.0;
-    const bool same_right = cv::norm(frames[k].right, h.prev.right(), cv::NORM_INF) == 0.0;
+    const bool same_left = SameImage(frames[k].left, h.prev.left());
+    const bool same_right = SameImage(frames[k].right, h.prev.right());
     r.duplicate = r.duplicate && same_left && same_right;
     // The other image must have changed by more than a few pixels: a camera
     // that barely moves (a car starting from a stop) can repeat one

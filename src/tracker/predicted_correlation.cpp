@@ -430,6 +430,8 @@ class PredictedCorrelationTracker final : public Tracker {
     A << th[0], th[1], th[2], th[3];
     const Eigen::Vector2d t(th[4], th[5]), g(th[6], th[7]);
     const double alpha = th[8], beta = th[9];
+    Matrix10d H = Matrix10d::Zero();
+    Vector10d b = Vector10d::Zero();
     for (std::size_t i = 0; i < n; ++i) {
       const Eigen::Vector2d& x = xs[i];
       const Eigen::Vector2d num = A * x + t;
@@ -460,15 +462,16 @@ class PredictedCorrelationTracker final : public Tracker {
         row[7] = -gw * x.y();
         row[8] = v;
         row[9] = 1.0;
-        const double r = (*res)[i];
-        for (int a = 0; a < kNumParams; ++a) {  // lower triangle
-          const double ra = row[a];
-          for (int c = 0; c <= a; ++c) ne->H(a, c) += ra * row[c];
-          ne->b[a] += ra * r;
-        }
+        // The full rank-one update in local (vectorised) sums: each entry gets
+        // the same products in the same order as a triangle-then-mirror loop.
+        H.noalias() += row * row.transpose();
+        b.noalias() += (*res)[i] * row;
       }
     }
-    if (ne != nullptr) ne->H = ne->H.selfadjointView<Eigen::Lower>();
+    if (ne != nullptr) {
+      ne->H = H;
+      ne->b = b;
+    }
     return true;
   }
 
