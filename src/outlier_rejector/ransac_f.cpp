@@ -135,8 +135,10 @@ class RansacFRejectorImpl final : public RansacFRejector {
       }
       Eigen::Matrix3d F;
       if (!EightPoint(xc, xp, sample, &F)) continue;
+      // Counting stops once this model cannot beat the best one (it would
+      // not be kept either way).
       int count = 0;
-      for (int i = 0; i < n; ++i) count += IsInlier(F, xc[i], xp[i], t);
+      for (int i = 0; i < n && count + (n - i) > best; ++i) count += IsInlier(F, xc[i], xp[i], t);
       if (count > best) {
         best = count;
         F_best = F;
