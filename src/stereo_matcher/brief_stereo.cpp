@@ -31,42 +31,83 @@ Status CheckDescriptors(const FeatureSet& set, const char* what) {
   return OkStatus();
 }
 
-// Features sorted by row for the box search, their positions and descriptor
-// rows in that order (contiguous: the candidate scan is the matcher's hot
-// loop).
+// Features sorted by row for the box search (their rank: the position in
+// that order), with positions and descriptor rows by rank, and the ranks
+// bucketed by 4-px bands of rows, each band sorted by column, so a box
+// (rows +- max_dy, a disparity range of columns) is found by binary search
+// instead of scanning every feature of its rows (the matcher's hot loop).
 struct RowIndex {
+  static constexpr double kBand = 4.0;  // px of rows per bucket
   std::vector<int> order;
   std::vector<double> u, v;
   std::vector<const std::uint8_t*> rows;
+  std::vector<int> bucket_start;  // bucket b's ranks: [bucket_start[b], bucket_start[b + 1])
+  std::vector<int> bucket_rank;   // ranks, by bucket then column
+  std::vector<double> bucket_u;   // their columns
   explicit RowIndex(const FeatureSet& set) : order(set.features.size()) {
     const std::vector<Feature2D>& f = set.features;
     std::iota(order.begin(), order.end(), 0);
     std::stable_sort(order.begin(), order.end(),
                      [&](int a, int b) { return f[a].uv.y() < f[b].uv.y(); });
-    u.reserve(f.size());
-    v.reserve(f.size());
-    rows.reserve(f.size());
     for (int i : order) {
       u.push_back(f[i].uv.x());
       v.push_back(f[i].uv.y());
       rows.push_back(set.descriptors.ptr<std::uint8_t>(i));
     }
+    const int n = static_cast<int>(order.size());
+    std::vector<int> bucket(static_cast<std::size_t>(n));
+    int nb = 0;
+    for (int k = 0; k < n; ++k) {
+      bucket[k] = std::max(0, Bucket(v[k]));  // a non-finite row: bucket 0, never in a box
+      nb = std::max(nb, bucket[k] + 1);
+    }
+    bucket_rank.resize(static_cast<std::size_t>(n));
+    std::iota(bucket_rank.begin(), bucket_rank.end(), 0);
+    std::stable_sort(bucket_rank.begin(), bucket_rank.end(), [&](int a, int b) {
+      return bucket[a] != bucket[b] ? bucket[a] < bucket[b] : u[a] < u[b];
+    });
+    bucket_start.assign(static_cast<std::size_t>(nb) + 1, 0);
+    for (int k = 0; k < n; ++k) ++bucket_start[bucket[k] + 1];
+    for (int b = 0; b < nb; ++b) bucket_start[b + 1] += bucket_start[b];
+    for (int r : bucket_rank) bucket_u.push_back(u[r]);
   }
-  std::pair<std::size_t, std::size_t> Range(double lo, double hi) const {
-    return {static_cast<std::size_t>(std::lower_bound(v.begin(), v.end(), lo) - v.begin()),
-            static_cast<std::size_t>(std::upper_bound(v.begin(), v.end(), hi) - v.begin())};
+  // Bucket of row y (monotone in y; v.front() is the smallest row); -1 below
+  // the first row or for a non-finite y, capped far above the last.
+  int Bucket(double y) const {
+    const double q = std::floor((y - v.front()) / kBand);
+    if (!(q > -1.0)) return -1;
+    return q < 1e9 ? static_cast<int>(q) : 1000000000;
+  }
+  // Calls visit(rank) for every feature with row in [y_lo, y_hi] and column
+  // in [u_lo, u_hi] (and some just outside: the caller tests the box).
+  template <class Visit>
+  void ForEachIn(double y_lo, double y_hi, double u_lo, double u_hi, Visit&& visit) const {
+    if (order.empty()) return;
+    const int nb = static_cast<int>(bucket_start.size()) - 1;
+    const int b0 = std::max(0, Bucket(y_lo)), b1 = std::min(nb - 1, Bucket(y_hi));
+    for (int b = b0; b <= b1; ++b) {
+      const auto first = bucket_u.begin() + bucket_start[b],
+                 last = bucket_u.begin() + bucket_start[b + 1];
+      for (auto it = std::lower_bound(first, last, u_lo); it != last && *it <= u_hi; ++it) {
+        visit(bucket_rank[static_cast<std::size_t>(it - bucket_u.begin())]);
+      }
+    }
   }
 };
 
+// The best and second-best distances offered; ties go to the lowest rank (the
+// first in row order), whatever order the candidates come in.
 struct Best {
   int index = -1;
+  int rank = -1;
   int distance = 1 << 20;
   int second = 1 << 20;
-  void Offer(int j, int d) {
-    if (d < distance) {
+  void Offer(int j, int r, int d) {
+    if (d < distance || (d == distance && r < rank)) {
       second = distance;
       distance = d;
       index = j;
+      rank = r;
     } else if (d < second) {
       second = d;
     }
@@ -101,27 +142,30 @@ class BriefStereoMatcherImpl final : public BriefStereoMatcher {
 
     // The best match of (x, y) among `rows`' features in its box (same row
     // +- max_dy, disparity in [d_min, d_max]); `left_side`: (x, y) is a left
-    // feature and the candidates right ones. Candidates are offered in row
-    // order, so ties go to the first in that order.
-    std::vector<int> cand, dist;
+    // feature and the candidates right ones (d = x - u), else d = u - x.
+    std::vector<int> cand_rank, dist;
     std::vector<const std::uint8_t*> cand_rows;
     auto best_in = [&](const RowIndex& rows, double x, double y, const std::uint8_t* desc,
                        bool left_side) {
-      const auto [lo, hi] = rows.Range(y - options_.max_dy, y + options_.max_dy);
-      cand.clear();
+      cand_rank.clear();
       cand_rows.clear();
-      for (std::size_t k = lo; k < hi; ++k) {
+      // Column range of the disparity window, widened by 1 px (tested exactly below).
+      const double u_lo = (left_side ? x - d_max : x + d_min) - 1.0;
+      const double u_hi = (left_side ? x - d_min : x + d_max) + 1.0;
+      rows.ForEachIn(y - options_.max_dy, y + options_.max_dy, u_lo, u_hi, [&](int k) {
         const double d = left_side ? x - rows.u[k] : rows.u[k] - x;
         const double dy = left_side ? y - rows.v[k] : rows.v[k] - y;
         if (d >= d_min && d <= d_max && std::abs(dy) <= options_.max_dy) {
-          cand.push_back(rows.order[k]);
+          cand_rank.push_back(k);
           cand_rows.push_back(rows.rows[k]);
         }
-      }
-      dist.resize(cand.size());
-      HammingDistances(desc, cand_rows.data(), static_cast<int>(cand.size()), dist.data());
+      });
+      dist.resize(cand_rank.size());
+      HammingDistances(desc, cand_rows.data(), static_cast<int>(cand_rank.size()), dist.data());
       Best b;
-      for (std::size_t k = 0; k < cand.size(); ++k) b.Offer(cand[k], dist[k]);
+      for (std::size_t c = 0; c < cand_rank.size(); ++c) {
+        b.Offer(rows.order[cand_rank[c]], cand_rank[c], dist[c]);
+      }
       return b;
     };
     auto best_right_for = [&](int i) {
