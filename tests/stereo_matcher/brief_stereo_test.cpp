@@ -15,6 +15,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "support/texture.h"
+#include "vo/descriptor/brief.h"
 #include "vo/detector/fast_grid.h"
 
 namespace vo {
@@ -224,6 +225,39 @@ TEST(BriefStereo, VerticalOffsetFailsTheEpipolarCheckAndBox) {
     auto strict = Make();
     ASSERT_TRUE(strict->Match(s.frame, cam, s.left, &out).ok());
     EXPECT_LT(out.size(), 0.02 * s.left.size()) << "epipolar check removes almost all of them";
+  }
+}
+
+// Equal descriptor distances: the candidate first in row order wins, whatever
+// the column order the box search visits them in (session 12's row bands are
+// sorted by column).
+TEST(BriefStereo, TiesGoToTheFirstCandidateInRowOrder) {
+  const StereoCamera cam = SynthCamera();
+  for (const bool swap : {false, true}) {
+    FrameState frame;
+    frame.left_pyramid = {cv::Mat(480, 640, CV_8UC1, cv::Scalar(0))};
+    frame.right_pyramid = {cv::Mat(480, 640, CV_8UC1, cv::Scalar(0))};
+    FeatureSet left;
+    left.features.resize(1);
+    left.features[0].uv = Eigen::Vector2d(300, 200);
+    left.descriptors = cv::Mat(1, kBriefBytes, CV_8U, cv::Scalar(0xAA));
+    // Right: two exact copies of the descriptor and one a bit off, in one
+    // 4-px band; rows 200.6 / 199.6 / 200.2, columns left or right of each other.
+    FeatureSet& right = frame.right_features;
+    right.features.resize(3);
+    right.features[0].uv = Eigen::Vector2d(swap ? 290 : 280, 200.6);
+    right.features[1].uv = Eigen::Vector2d(swap ? 280 : 290, 199.6);
+    right.features[2].uv = Eigen::Vector2d(285, 200.2);
+    right.descriptors = cv::Mat(3, kBriefBytes, CV_8U, cv::Scalar(0xAA));
+    right.descriptors.at<std::uint8_t>(2, 5) = 0xAB;
+    frame.left_features = left;
+    BriefStereoOptions o;
+    o.ratio = 1.0;  // a tie would fail the ratio test
+    auto m = Make(o);
+    std::vector<StereoFeature> out;
+    ASSERT_TRUE(m->Match(frame, cam, left, &out).ok());
+    ASSERT_EQ(out.size(), 1u) << swap;
+    EXPECT_EQ(out[0].right_index, 1) << swap;  // row 199.6: first in row order
   }
 }
 
