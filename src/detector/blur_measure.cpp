@@ -10,38 +10,44 @@ namespace internal {
 
 double EstimateNoiseSigma(const cv::Mat& gray8) {
   if (gray8.empty() || gray8.type() != CV_8UC1 || gray8.rows < 3 || gray8.cols < 3) return 0.0;
-  double sum = 0.0;
+  // Integer sums (the same value as a double sum of these integers, exact
+  // below 2^53; a vectorisable loop, session 12).
+  std::int64_t sum = 0;
   long n = 0;
   for (int y = 1; y + 1 < gray8.rows; y += 4) {
     const std::uint8_t* a = gray8.ptr<std::uint8_t>(y - 1);
     const std::uint8_t* b = gray8.ptr<std::uint8_t>(y);
     const std::uint8_t* c = gray8.ptr<std::uint8_t>(y + 1);
+    std::int64_t row = 0;
     for (int x = 1; x + 1 < gray8.cols; ++x) {
       const int r = (a[x - 1] + a[x + 1] + c[x - 1] + c[x + 1]) -
                     2 * (a[x] + c[x] + b[x - 1] + b[x + 1]) + 4 * b[x];
-      sum += std::abs(r);
-      ++n;
+      row += std::abs(r);
     }
+    sum += row;
+    n += gray8.cols - 2;
   }
   if (n == 0) return 0.0;
   constexpr double kPi = 3.14159265358979323846;
-  return std::sqrt(kPi / 2.0) * (sum / static_cast<double>(n)) / 6.0;
+  return std::sqrt(kPi / 2.0) * (static_cast<double>(sum) / static_cast<double>(n)) / 6.0;
 }
 
 double MeanSquaredDifference(const cv::Mat& gray8) {
   if (gray8.empty() || gray8.type() != CV_8UC1) return 0.0;
-  double sum = 0.0;
+  std::int64_t sum = 0;  // integer sums, as in EstimateNoiseSigma
   long n = 0;
   for (int y = 0; y + 1 < gray8.rows; y += 4) {
     const std::uint8_t* r0 = gray8.ptr<std::uint8_t>(y);
     const std::uint8_t* r1 = gray8.ptr<std::uint8_t>(y + 1);
+    std::int64_t row = 0;
     for (int x = 0; x + 1 < gray8.cols; ++x) {
       const int dx = r0[x + 1] - r0[x], dy = r1[x] - r0[x];
-      sum += dx * dx + dy * dy;
-      n += 2;
+      row += dx * dx + dy * dy;
     }
+    sum += row;
+    n += 2L * (gray8.cols - 1);
   }
-  return n > 0 ? sum / static_cast<double>(n) : 0.0;
+  return n > 0 ? static_cast<double>(sum) / static_cast<double>(n) : 0.0;
 }
 
 double NoiseDifferenceGain(int level) {
