@@ -12,8 +12,9 @@
 
 #include <cmath>
 #include <cstring>
-#include <opencv2/imgproc.hpp>
 #include <random>
+
+#include <opencv2/imgproc.hpp>
 
 namespace vo {
 namespace {
@@ -156,20 +157,15 @@ Status BriefExtractor::Compute(const cv::Mat& image, std::vector<Feature2D>* fea
   return OkStatus();
 }
 
+int HammingDistance(const std::uint8_t* a, const std::uint8_t* b) {
+  int d = 0;
+  HammingDistances(a, &b, 1, &d);
+  return d;
+}
+
 // The portable x86-64 baseline has no POPCNT instruction, so GCC/Clang would
 // emit a bit-twiddling popcount; target_clones adds a POPCNT version chosen at
 // load time (ifunc) when the CPU has it. Same result either way.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__linux__)
-__attribute__((target_clones("popcnt", "default")))
-#endif
-int HammingDistance(const std::uint8_t* a, const std::uint8_t* b) {
-  std::uint64_t x[4], y[4];
-  std::memcpy(x, a, sizeof(x));
-  std::memcpy(y, b, sizeof(y));
-  return __builtin_popcountll(x[0] ^ y[0]) + __builtin_popcountll(x[1] ^ y[1]) +
-         __builtin_popcountll(x[2] ^ y[2]) + __builtin_popcountll(x[3] ^ y[3]);
-}
-
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__linux__)
 __attribute__((target_clones("popcnt", "default")))
 #endif
