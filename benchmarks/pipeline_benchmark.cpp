@@ -1,7 +1,7 @@
 // Copyright (c) 2026 The vo authors. BSD-3-Clause.
 //
 // Per-frame time of the pipeline presets (configs/jpl.yaml, johansson.yaml,
-// best.yaml) on real KITTI frames, single thread.
+// best.yaml) on real KITTI frames, single thread, and with `threads: 2`.
 //
 // Data: kitti-06-000-050 from $VO_DATA_DIR, else VO_SOURCE_DIR/../shared/data.
 // If it is missing, synthetic frames of vo::sim::MakeScenario("drive") are
@@ -105,7 +105,7 @@ const Frames& LoadFrames() {
   return *cached;
 }
 
-void BM_Pipeline(benchmark::State& state, const std::string& preset) {
+void BM_Pipeline(benchmark::State& state, const std::string& preset, int threads) {
   cv::setNumThreads(1);
   const Frames& data = LoadFrames();
   if (!data.error.empty()) {
@@ -129,6 +129,7 @@ void BM_Pipeline(benchmark::State& state, const std::string& preset) {
     return;
   }
   builder.SetCamera(data.camera);
+  builder.SetThreads(threads);
   auto pipeline = builder.Build();
   if (!pipeline.ok()) {
     state.SkipWithError(pipeline.status().message().c_str());
@@ -192,13 +193,19 @@ int main(int argc, char** argv) {
     }
   }
   if (g_smoke) g_max_frames = 5;
-  for (const char* preset : {"jpl", "johansson", "best"}) {
-    auto* b = benchmark::RegisterBenchmark((std::string("BM_Pipeline/") + preset).c_str(),
-                                           [p = std::string(preset)](benchmark::State& s) {
-                                             BM_Pipeline(s, p);
-                                           });
-    b->Unit(benchmark::kMillisecond)->UseRealTime();
-    if (g_smoke) b->Iterations(1);
+  // BM_Pipeline/P is one thread (issue 17's figure); BM_Pipeline_threads2/P
+  // the same preset with `pipeline: threads: 2` (byte-identical output).
+  for (int threads : {1, 2}) {
+    for (const char* preset : {"jpl", "johansson", "best"}) {
+      const std::string name = (threads > 1 ? "BM_Pipeline_threads" + std::to_string(threads)
+                                            : std::string("BM_Pipeline")) + "/" + preset;
+      auto* b = benchmark::RegisterBenchmark(
+          name.c_str(), [p = std::string(preset), threads](benchmark::State& s) {
+            BM_Pipeline(s, p, threads);
+          });
+      b->Unit(benchmark::kMillisecond)->UseRealTime();
+      if (g_smoke) b->Iterations(1);
+    }
   }
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;

@@ -5,6 +5,7 @@
 //   vo_run --config FILE (--kitti DIR | --euroc DIR | --simulate NAME) --out DIR
 //          [--first N] [--last M] [--step S] [--frames N] [--seed S] [--noise SIGMA]
 //          [--blur PX] [--gain-jitter J] [--stop-on-bad-frame] [--cahv LEFT RIGHT] [--quiet]
+//          [--threads N]
 //          [--prior FILE|scenario [--prior-frame FILE] [--prior-sigma-t F] [--prior-sigma-r DEG]]
 //
 // The run itself is vo::RunSequence (include/vo/app/run.h); this file parses
@@ -27,7 +28,7 @@ const char* kUsage =
     "              [--first N] [--last M] [--step S] [--frames N] [--seed S] [--noise SIGMA]\n"
     "              [--blur PX] [--gain-jitter J] [--quiet]\n"
     "              [--lengths L1,L2,...] [--imu-prior [--gyro-bias-from-first S]]\n"
-    "              [--stop-on-bad-frame] [--cahv LEFT RIGHT]\n"
+    "              [--stop-on-bad-frame] [--cahv LEFT RIGHT] [--threads N]\n"
     "              [--prior FILE|scenario [--prior-frame FILE] [--prior-sigma-t F]\n"
     "               [--prior-sigma-floor M] [--prior-sigma-r DEG]]\n"
     "\n"
@@ -82,6 +83,9 @@ const char* kUsage =
     "                    is reported failed in stats.csv, its pose repeats the last\n"
     "                    one, and the next good frame's motion spans the gap\n"
     "  --quiet           no progress line\n"
+    "  --threads N       run independent work of a frame at once on N threads (1-64;\n"
+    "                    default: the config's pipeline: threads:, else 1); the\n"
+    "                    output is byte for byte the same for any N\n"
     "Exit status: 0 success (unusable frames are warnings); 2 bad arguments or input;\n"
     "3 the run stopped early: on a bad frame with --stop-on-bad-frame, a write error,\n"
     "no usable frame, or SIGINT/SIGTERM (every pose computed before it is kept in the\n"
@@ -152,7 +156,7 @@ int main(int argc, char** argv) {
       a.cahv_right = argv[++i];
     } else if (k == "--config" || k == "--kitti" || k == "--euroc" || k == "--simulate" ||
                k == "--out" || k == "--first" || k == "--last" || k == "--step" ||
-               k == "--frames" || k == "--seed" || k == "--lengths" ||
+               k == "--frames" || k == "--seed" || k == "--lengths" || k == "--threads" ||
                k == "--gyro-bias-from-first" || k == "--noise" || k == "--blur" ||
                k == "--gain-jitter" || k == "--prior" || k == "--prior-frame" ||
                k == "--prior-sigma-t" || k == "--prior-sigma-floor" || k == "--prior-sigma-r") {
@@ -168,6 +172,7 @@ int main(int argc, char** argv) {
       if (k == "--step") ok = ParseInt(v, 1, 100000, &a.step);
       if (k == "--frames") ok = ParseInt(v, 2, 1000000, &a.frames);
       if (k == "--seed") ok = ParseInt(v, 0, 2000000000, &a.seed);
+      if (k == "--threads") ok = ParseInt(v, 1, 64, &a.threads);
       if (k == "--gyro-bias-from-first") ok = ParseDouble(v, 0, 3600, &a.gyro_bias_seconds, true, true);
       if (k == "--noise") ok = ParseDouble(v, 0, 100, &a.noise);
       if (k == "--blur") ok = ParseDouble(v, 0, 50, &a.blur);

@@ -32,6 +32,14 @@ class Detector : public Stage {
   Status Detect(const std::vector<cv::Mat>& pyramid, ImageSide side,
                 const std::vector<Feature2D>& retained, FeatureSet* out);
 
+  /// Both images of one stereo frame: the same outputs, byte for byte, as
+  /// Detect(left, kLeft, retained, left_out) followed by
+  /// Detect(right, kRight, {}, right_out). An implementation may override
+  /// DoDetectStereo() to run the two sides at once on task_runner().
+  Status DetectStereo(const std::vector<cv::Mat>& left, const std::vector<cv::Mat>& right,
+                      const std::vector<Feature2D>& retained, FeatureSet* left_out,
+                      FeatureSet* right_out);
+
   /// True when Detect() fills FeatureSet::descriptors.
   virtual bool ProducesDescriptors() const { return false; }
 
@@ -39,6 +47,12 @@ class Detector : public Stage {
   virtual Status DoDetect(const std::vector<cv::Mat>& pyramid, ImageSide side,
                           const std::vector<Feature2D>& retained,
                           FeatureSet* out) = 0;
+  /// Default: DoDetect() on the left, then on the right. Called with both
+  /// pyramids checked and both outputs cleared.
+  virtual Status DoDetectStereo(const std::vector<cv::Mat>& left,
+                                const std::vector<cv::Mat>& right,
+                                const std::vector<Feature2D>& retained, FeatureSet* left_out,
+                                FeatureSet* right_out);
 };
 
 }  // namespace vo

@@ -107,6 +107,11 @@ struct PipelineOptions {
   /// coherently along the chain (vo/geometry/world_covariance.h). 0: the
   /// motions' errors alone, taken independent. [0, 0.5).
   double world_scale_sigma = 0.0;
+  /// Tasks run at once inside one frame (issue 17, not in the seeds): the two
+  /// images' pyramids and detections, chunks of the stereo matching. The
+  /// output is byte for byte the same for any value; 1 starts no thread.
+  /// [1, 64].
+  int threads = 1;
 
   template <class V>
   void ForEachField(V& v) {
@@ -126,6 +131,7 @@ struct PipelineOptions {
     v("stationary_gate", stationary_gate);
     v("stationary_points", stationary_points);
     v("world_scale_sigma", world_scale_sigma);
+    v("threads", threads);
   }
   Status Validate() const;
 };
@@ -142,6 +148,9 @@ class PipelineBuilder {
 
   PipelineBuilder& SetCamera(const StereoCamera& camera);
   PipelineBuilder& SetOptions(const PipelineOptions& options);
+  /// PipelineOptions::threads alone (after FromConfig(): overrides the
+  /// config's `pipeline: threads:`); checked by Build().
+  PipelineBuilder& SetThreads(int threads);
   PipelineBuilder& SetDetector(std::unique_ptr<Detector> detector);
   PipelineBuilder& SetStereoMatcher(std::unique_ptr<StereoMatcher> matcher);
   PipelineBuilder& SetTracker(std::unique_ptr<Tracker> tracker);
@@ -173,7 +182,8 @@ class PipelineBuilder {
   std::unique_ptr<State> state_;
 };
 
-/// Runs the stages on a stereo sequence. Owns its stages; starts no threads.
+/// Runs the stages on a stereo sequence. Owns its stages; starts threads - 1
+/// worker threads when `threads` > 1 (PipelineOptions), none otherwise.
 /// Not thread-safe; move-only. Deterministic: the same frames and config give
 /// bit-identical results.
 class Pipeline {

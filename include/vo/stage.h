@@ -7,6 +7,8 @@
 
 #include <opencv2/core.hpp>
 
+#include "vo/parallel.h"
+
 namespace vo {
 
 /// Base of Detector, StereoMatcher, Tracker, OutlierRejector and MotionSolver.
@@ -30,6 +32,20 @@ class Stage {
   virtual int RequiredPyramidLevels() const { return 1; }
   /// Clears per-sequence state (e.g. adaptive thresholds). Default: nothing.
   virtual void Reset() {}
+
+  /// Where the stage may run independent parts of one call at once (the
+  /// pipeline's `threads:`; nullptr: one after another). Not owned; it must
+  /// outlive the stage's calls. A stage that uses it returns the same output,
+  /// byte for byte, for any runner (vo/parallel.h).
+  void SetTaskRunner(const TaskRunner* runner) { task_runner_ = runner; }
+
+ protected:
+  const TaskRunner& task_runner() const {
+    return task_runner_ != nullptr ? *task_runner_ : SerialTaskRunner();
+  }
+
+ private:
+  const TaskRunner* task_runner_ = nullptr;
 };
 
 }  // namespace vo

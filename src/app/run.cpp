@@ -82,6 +82,7 @@ StatusOr<Pipeline> BuildPipeline(const RunOptions& o, const ConfigNode& root,
   PipelineBuilder builder;
   VO_RETURN_IF_ERROR(builder.FromConfig(root));
   builder.SetCamera(camera);
+  if (o.threads > 0) builder.SetThreads(o.threads);
   auto pipeline = builder.Build();
   if (!pipeline.ok()) {
     return Status(pipeline.status().code(), o.config + ": " + pipeline.status().message());

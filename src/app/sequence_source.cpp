@@ -228,6 +228,7 @@ Status RunOptions::Validate() const {
   VO_VALIDATE(gyro_bias_seconds >= 0 && gyro_bias_seconds < 3600, "RunOptions::gyro_bias_seconds",
               gyro_bias_seconds);
   for (double l : lengths) VO_VALIDATE(l > 0, "RunOptions::lengths", l);
+  VO_VALIDATE(threads >= 0 && threads <= 64, "RunOptions::threads", threads);
   if (!prior.empty() && imu_prior) {
     return InvalidArgumentError("RunOptions: give only one of prior and imu_prior");
   }

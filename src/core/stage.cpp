@@ -49,6 +49,28 @@ Status Detector::Detect(const std::vector<cv::Mat>& pyramid, ImageSide side,
   return DoDetect(pyramid, side, retained, out);
 }
 
+Status Detector::DetectStereo(const std::vector<cv::Mat>& left,
+                              const std::vector<cv::Mat>& right,
+                              const std::vector<Feature2D>& retained, FeatureSet* left_out,
+                              FeatureSet* right_out) {
+  if (left_out == nullptr || right_out == nullptr) {
+    return InvalidArgumentError("Detector::DetectStereo: an output is null");
+  }
+  left_out->clear();
+  right_out->clear();
+  VO_RETURN_IF_ERROR(CheckPyramid(left, "Detector::DetectStereo left"));
+  VO_RETURN_IF_ERROR(CheckPyramid(right, "Detector::DetectStereo right"));
+  return DoDetectStereo(left, right, retained, left_out, right_out);
+}
+
+Status Detector::DoDetectStereo(const std::vector<cv::Mat>& left,
+                                const std::vector<cv::Mat>& right,
+                                const std::vector<Feature2D>& retained, FeatureSet* left_out,
+                                FeatureSet* right_out) {
+  VO_RETURN_IF_ERROR(DoDetect(left, ImageSide::kLeft, retained, left_out));
+  return DoDetect(right, ImageSide::kRight, {}, right_out);
+}
+
 Status StereoMatcher::Match(const FrameState& frame, const StereoCamera& camera,
                             const FeatureSet& left, std::vector<StereoFeature>* out) {
   if (out == nullptr) return InvalidArgumentError("StereoMatcher::Match: out is null");

@@ -94,6 +94,7 @@ class FastGridDetectorImpl final : public FastGridDetector {
     cv::Size size;
     std::vector<double> thresholds;
     std::vector<int> counts;
+    cv::Mat brief_smoothed;  // BRIEF's smoothed image, its buffer kept between frames
   };
 
   int FastType() const {
@@ -148,6 +149,28 @@ class FastGridDetectorImpl final : public FastGridDetector {
   Status DoDetect(const std::vector<cv::Mat>& pyramid, ImageSide side,
                   const std::vector<Feature2D>& retained_level0, FeatureSet* out) override {
     if (side == ImageSide::kLeft || level_ < 0) ChooseLevel(pyramid);
+    return DetectAtChosenLevel(pyramid, side, retained_level0, out);
+  }
+
+  // The level is chosen on the left image (as Detect(left) then Detect(right)
+  // does); then the two sides touch disjoint state (their SideState and
+  // smoothing buffer) and run as two tasks.
+  Status DoDetectStereo(const std::vector<cv::Mat>& left, const std::vector<cv::Mat>& right,
+                        const std::vector<Feature2D>& retained, FeatureSet* left_out,
+                        FeatureSet* right_out) override {
+    ChooseLevel(left);
+    Status status[2];
+    task_runner().Run(2, [&](int k) {
+      status[k] = k == 0 ? DetectAtChosenLevel(left, ImageSide::kLeft, retained, left_out)
+                         : DetectAtChosenLevel(right, ImageSide::kRight, {}, right_out);
+    });
+    VO_RETURN_IF_ERROR(status[0]);
+    return status[1];
+  }
+
+  // Reads level_ and writes only `side`'s state.
+  Status DetectAtChosenLevel(const std::vector<cv::Mat>& pyramid, ImageSide side,
+                             const std::vector<Feature2D>& retained_level0, FeatureSet* out) {
     const int L = std::min<int>(level_, static_cast<int>(pyramid.size()) - 1);
     const cv::Mat& image = pyramid[static_cast<std::size_t>(L)];
     const double scale = std::ldexp(1.0, -L);
@@ -235,7 +258,7 @@ class FastGridDetectorImpl final : public FastGridDetector {
     out->features = std::move(all);
     if (brief_) {
       VO_RETURN_IF_ERROR(
-          brief_->Compute(image, &out->features, &out->descriptors, &brief_smoothed_));
+          brief_->Compute(image, &out->features, &out->descriptors, &st.brief_smoothed));
     }
     out->level = L;
     if (L > 0) {
@@ -250,7 +273,6 @@ class FastGridDetectorImpl final : public FastGridDetector {
 
   FastGridOptions options_;
   std::unique_ptr<BriefExtractor> brief_;
-  cv::Mat brief_smoothed_;  // BRIEF's smoothed image, its buffer kept between frames
   int level_ = -1;   // detection level in use (-1: not chosen yet)
   int pending_ = 0;  // frames in a row whose measure asked for another level
   std::array<SideState, 2> sides_;

@@ -34,8 +34,14 @@ void HeadFrontEnd::BeginFrame(const StereoFrame& frame) {
   curr.ClearFeatures();
   curr.index = frame.index;
   curr.timestamp = frame.timestamp;
-  BuildPyramid(frame.left, pyramid_levels, &curr.left_pyramid);
-  BuildPyramid(frame.right, pyramid_levels, &curr.right_pyramid);
+  const TaskRunner& runner = tasks != nullptr ? *tasks : SerialTaskRunner();
+  runner.Run(2, [&](int k) {
+    if (k == 0) {
+      BuildPyramid(frame.left, pyramid_levels, &curr.left_pyramid);
+    } else {
+      BuildPyramid(frame.right, pyramid_levels, &curr.right_pyramid);
+    }
+  });
   corr_.clear();
 }
 
@@ -69,11 +75,11 @@ Status HeadFrontEnd::DetectAndMatch(const std::vector<Feature2D>& retained,
   VO_RETURN_IF_ERROR(CallStage(
       *detector, Detector::kStageKind, tag, static_cast<int>(retained.size()), summaries,
       [&] {
-        Status st = detector->Detect(curr.left_pyramid, ImageSide::kLeft, retained, &fresh);
-        if (st.ok() && matcher->NeedsRightFeatures()) {
-          st = detector->Detect(curr.right_pyramid, ImageSide::kRight, {}, &curr.right_features);
+        if (matcher->NeedsRightFeatures()) {
+          return detector->DetectStereo(curr.left_pyramid, curr.right_pyramid, retained, &fresh,
+                                        &curr.right_features);
         }
-        return st;
+        return detector->Detect(curr.left_pyramid, ImageSide::kLeft, retained, &fresh);
       },
       [&] { return static_cast<int>(fresh.size() + curr.right_features.size()); }));
   for (Feature2D& f : fresh.features) {

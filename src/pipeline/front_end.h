@@ -18,6 +18,7 @@
 #include "vo/frame_state.h"
 #include "vo/motion_solver.h"
 #include "vo/outlier_rejector.h"
+#include "vo/parallel.h"
 #include "vo/pipeline.h"
 #include "vo/stereo_matcher.h"
 #include "vo/tracker.h"
@@ -55,6 +56,9 @@ class HeadFrontEnd {
   std::vector<std::unique_ptr<OutlierRejector>> rejectors;
   int pyramid_levels = 1;
   std::string tag;  ///< "" for head 0, "[k]" for head k (stage summaries)
+  /// The pipeline's runner (`threads:`), also given to the stages; nullptr:
+  /// serial.
+  const TaskRunner* tasks = nullptr;
   FrameState prev;
   FrameState curr;
 

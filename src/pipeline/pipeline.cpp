@@ -43,6 +43,7 @@ Status PipelineOptions::Validate() const {
               "stationary_points", stationary_points);
   VO_VALIDATE(world_scale_sigma >= 0.0 && world_scale_sigma < 0.5, "world_scale_sigma",
               world_scale_sigma);
+  VO_VALIDATE(threads >= 1 && threads <= 64, "threads", threads);
   return OkStatus();
 }
 
@@ -110,6 +111,8 @@ struct CameraOptions {
 
 struct Pipeline::Impl {
   PipelineOptions options;
+  /// `threads:`; every stage and front end holds a pointer to it.
+  std::unique_ptr<TaskRunner> task_runner;
   std::vector<internal::HeadFrontEnd> heads;
   std::vector<std::unique_ptr<MotionSolver>> solvers;
   std::unique_ptr<Refiner> refiner;  ///< never null ("none" by default)
@@ -158,6 +161,20 @@ struct Pipeline::Impl {
   } w;
 
   StatusOr<MotionResult> Process(const std::vector<StereoFrame>& frames);
+  /// Takes the runner and hands it to every stage and front end.
+  void ShareTaskRunner(std::unique_ptr<TaskRunner> runner) {
+    task_runner = std::move(runner);
+    const TaskRunner* r = task_runner.get();
+    for (internal::HeadFrontEnd& h : heads) {
+      h.tasks = r;
+      h.detector->SetTaskRunner(r);
+      h.matcher->SetTaskRunner(r);
+      h.tracker->SetTaskRunner(r);
+      for (auto& rejector : h.rejectors) rejector->SetTaskRunner(r);
+    }
+    for (auto& solver : solvers) solver->SetTaskRunner(r);
+    refiner->SetTaskRunner(r);
+  }
   Status ValidateFrames(const std::vector<StereoFrame>& frames) const;
   MotionResult Duplicate(const StereoFrame& frame, internal::Clock::time_point t_frame) const;
   void Succeed(MotionResult* result);
@@ -825,6 +842,10 @@ PipelineBuilder& PipelineBuilder::SetOptions(const PipelineOptions& options) {
   state_->options = options;
   return *this;
 }
+PipelineBuilder& PipelineBuilder::SetThreads(int threads) {
+  state_->options.threads = threads;
+  return *this;
+}
 PipelineBuilder& PipelineBuilder::SetDetector(std::unique_ptr<Detector> d) {
   state_->detector = std::move(d);
   return *this;
@@ -1004,6 +1025,7 @@ StatusOr<Pipeline> PipelineBuilder::Build() {
       impl->heads.push_back(std::move(h));
     }
   }
+  impl->ShareTaskRunner(MakeTaskRunner(s.options.threads));
   state_ = std::make_unique<State>();
   return Pipeline(std::move(impl));
 }

@@ -140,125 +140,42 @@ class BriefStereoMatcherImpl final : public BriefStereoMatcher {
     const double d_min = fb / options_.max_depth, d_max = fb / options_.min_depth;
     const RowIndex right_rows(right), left_rows(left);
 
-    // The best match of (x, y) among `rows`' features in its box (same row
-    // +- max_dy, disparity in [d_min, d_max]); `left_side`: (x, y) is a left
-    // feature and the candidates right ones (d = x - u), else d = u - x.
-    std::vector<int> cand_rank, dist;
-    std::vector<const std::uint8_t*> cand_rows;
-    auto best_in = [&](const RowIndex& rows, double x, double y, const std::uint8_t* desc,
-                       bool left_side) {
-      cand_rank.clear();
-      cand_rows.clear();
-      // Column range of the disparity window, widened by 1 px (tested exactly below).
-      const double u_lo = (left_side ? x - d_max : x + d_min) - 1.0;
-      const double u_hi = (left_side ? x - d_min : x + d_max) + 1.0;
-      rows.ForEachIn(y - options_.max_dy, y + options_.max_dy, u_lo, u_hi, [&](int k) {
-        const double d = left_side ? x - rows.u[k] : rows.u[k] - x;
-        const double dy = left_side ? y - rows.v[k] : rows.v[k] - y;
-        if (d >= d_min && d <= d_max && std::abs(dy) <= options_.max_dy) {
-          cand_rank.push_back(k);
-          cand_rows.push_back(rows.rows[k]);
+    Context ctx{frame, camera, left, right, right_rows, left_rows, d_min, d_max,
+                options_.subpixel == "patch" || (options_.subpixel == "auto" && left.level > 0),
+                camera.FundamentalLeftRight(), camera.ProjectionLeft(), camera.ProjectionRight()};
+    // The left features in contiguous chunks, one task each; every feature's
+    // result depends on it alone, and the chunks are joined in order, so the
+    // output is the same for any number of chunks.
+    const int n = static_cast<int>(left.size());
+    const int chunks = std::max(1, std::min(task_runner().threads(), n / 64));
+    std::vector<Chunk> parts(static_cast<std::size_t>(chunks));
+    task_runner().Run(chunks, [&](int c) {
+      Chunk& part = parts[static_cast<std::size_t>(c)];
+      part.memo.assign(right.size(), -2);
+      for (int i = n * c / chunks; i < n * (c + 1) / chunks; ++i) {
+        StereoFeature sf;
+        double eps = 0.0;
+        if (MatchOne(ctx, i, &part, &sf, &eps)) {
+          part.out.push_back(sf);
+          part.errors.push_back(eps);
         }
-      });
-      dist.resize(cand_rank.size());
-      HammingDistances(desc, cand_rows.data(), static_cast<int>(cand_rank.size()), dist.data());
-      Best b;
-      for (std::size_t c = 0; c < cand_rank.size(); ++c) {
-        b.Offer(rows.order[cand_rank[c]], cand_rank[c], dist[c]);
       }
-      return b;
-    };
-    auto best_right_for = [&](int i) {
-      const Eigen::Vector2d& l = left.features[i].uv;
-      return best_in(right_rows, l.x(), l.y(), left.descriptors.ptr<std::uint8_t>(i), true);
-    };
-    std::vector<int> best_left_memo(right.size(), -2);
-    auto best_left_for = [&](int j) {
-      if (best_left_memo[j] != -2) return best_left_memo[j];
-      const Eigen::Vector2d& r = right.features[j].uv;
-      return best_left_memo[j] =
-                 best_in(left_rows, r.x(), r.y(), right.descriptors.ptr<std::uint8_t>(j), false)
-                     .index;
-    };
-
-    const bool subpixel =
-        options_.subpixel == "patch" || (options_.subpixel == "auto" && left.level > 0);
-    const Eigen::Matrix3d F = camera.FundamentalLeftRight();
-    const Eigen::Matrix<double, 3, 4> Pl = camera.ProjectionLeft(), Pr = camera.ProjectionRight();
-    OptimalCorrectionOptions copt;
-    copt.max_iterations = options_.correction_iterations;
-    const double s2 = options_.pixel_sigma * options_.pixel_sigma;
+    });
     double sum_dy = 0.0, sum_err = 0.0;
-
-    for (int i = 0; i < static_cast<int>(left.size()); ++i) {
-      const Best b = best_right_for(i);
-      if (b.index < 0) {
-        ++stats_.no_candidate;
-        continue;
+    for (const Chunk& part : parts) {
+      stats_.no_candidate += part.stats.no_candidate;
+      stats_.rejected_distance += part.stats.rejected_distance;
+      stats_.rejected_ratio += part.stats.rejected_ratio;
+      stats_.rejected_left_right += part.stats.rejected_left_right;
+      stats_.rejected_subpixel += part.stats.rejected_subpixel;
+      stats_.rejected_epipolar += part.stats.rejected_epipolar;
+      stats_.rejected_triangulation += part.stats.rejected_triangulation;
+      for (std::size_t k = 0; k < part.out.size(); ++k) {
+        out->push_back(part.out[k]);
+        errors_.push_back(part.errors[k]);
+        sum_dy += std::abs(part.out[k].left.uv.y() - part.out[k].right.uv.y());
+        sum_err += part.errors[k];
       }
-      if (b.distance > options_.max_distance) {
-        ++stats_.rejected_distance;
-        continue;
-      }
-      if (options_.ratio < 1.0 && b.second < (1 << 20) && b.distance > options_.ratio * b.second) {
-        ++stats_.rejected_ratio;
-        continue;
-      }
-      if (options_.left_right_check && best_left_for(b.index) != i) {
-        ++stats_.rejected_left_right;
-        continue;
-      }
-      const Feature2D& fl = left.features[i];
-      Feature2D fr = right.features[b.index];
-      if (subpixel) {
-        // Along the left's row (rectified): the right position of the left's patch.
-        Eigen::Vector2d r;
-        if (!RefineByPatchSsd(frame.left(), fl.uv, frame.right(),
-                              Eigen::Vector2d(fr.uv.x(), fl.uv.y()), options_.subpixel_window,
-                              options_.subpixel_search, 0, &r)) {
-          ++stats_.rejected_subpixel;
-          continue;
-        }
-        fr.uv = r;
-      }
-      // Epipolar verification (3.7.2): x_r^T F_l/r x_l ~ 0, as a distance in px.
-      if (!(EpipolarDistance(F, fl.uv, fr.uv) <= options_.epipolar_threshold)) {
-        ++stats_.rejected_epipolar;
-        continue;
-      }
-      const OptimalCorrectionResult c = KanataniCorrection(F, fl.uv, fr.uv, copt);
-      Eigen::Vector3d p;
-      if (!c.converged || !TriangulateDLT(Pl, Pr, c.x1, c.x2, &p) || !(p.z() > 0.0)) {
-        ++stats_.rejected_triangulation;
-        continue;
-      }
-      StereoFeature sf;
-      sf.left = fl;
-      sf.right = fr;
-      sf.left.covariance = sf.right.covariance = Eigen::Matrix2d::Identity() * s2;
-      sf.right.track_id = fl.track_id;
-      sf.right.age = fl.age;
-      sf.p_cam = p;
-      sf.left_index = i;
-      sf.right_index = b.index;
-      sf.track_id = fl.track_id;
-      const double eps = ExpectedGeometricError(camera.fx, camera.baseline, c.x1.x() - c.x2.x(),
-                                                (fl.uv - c.x1).norm(), (fr.uv - c.x2).norm());
-      Eigen::Matrix3d S;
-      if (!RectifiedTriangulationCovariance(camera, c.x1, c.x2, options_.pixel_sigma, &S)) {
-        ++stats_.rejected_triangulation;
-        continue;
-      }
-      if (options_.covariance == "expected_error") {
-        const double lat = options_.pixel_sigma * p.z() / camera.fx;
-        const double sz = std::max(eps, std::sqrt(S(2, 2)));
-        S = Eigen::Vector3d(lat * lat, lat * lat, sz * sz).asDiagonal();
-      }
-      sf.covariance = S;
-      out->push_back(sf);
-      errors_.push_back(eps);
-      sum_dy += std::abs(fl.uv.y() - fr.uv.y());
-      sum_err += eps;
     }
     stats_.accepted = static_cast<int>(out->size());
     if (!out->empty()) {
@@ -266,6 +183,142 @@ class BriefStereoMatcherImpl final : public BriefStereoMatcher {
       stats_.mean_geometric_error = sum_err / out->size();
     }
     return OkStatus();
+  }
+
+  // What every feature's match reads.
+  struct Context {
+    const FrameState& frame;
+    const StereoCamera& camera;
+    const FeatureSet& left;
+    const FeatureSet& right;
+    const RowIndex& right_rows;
+    const RowIndex& left_rows;
+    double d_min, d_max;
+    bool subpixel;
+    Eigen::Matrix3d F;
+    Eigen::Matrix<double, 3, 4> Pl, Pr;
+  };
+  // One task's buffers, counts and results.
+  struct Chunk {
+    std::vector<int> cand_rank, dist, memo;  // memo: best left of right j (-2: not yet)
+    std::vector<const std::uint8_t*> cand_rows;
+    BriefStereoStats stats;
+    std::vector<StereoFeature> out;
+    std::vector<double> errors;
+  };
+
+  // The best match of (x, y) among `rows`' features in its box (same row
+  // +- max_dy, disparity in [d_min, d_max]); `left_side`: (x, y) is a left
+  // feature and the candidates right ones (d = x - u), else d = u - x.
+  Best BestIn(const Context& ctx, const RowIndex& rows, double x, double y,
+              const std::uint8_t* desc, bool left_side, Chunk* part) const {
+    part->cand_rank.clear();
+    part->cand_rows.clear();
+    // Column range of the disparity window, widened by 1 px (tested exactly below).
+    const double u_lo = (left_side ? x - ctx.d_max : x + ctx.d_min) - 1.0;
+    const double u_hi = (left_side ? x - ctx.d_min : x + ctx.d_max) + 1.0;
+    rows.ForEachIn(y - options_.max_dy, y + options_.max_dy, u_lo, u_hi, [&](int k) {
+      const double d = left_side ? x - rows.u[k] : rows.u[k] - x;
+      const double dy = left_side ? y - rows.v[k] : rows.v[k] - y;
+      if (d >= ctx.d_min && d <= ctx.d_max && std::abs(dy) <= options_.max_dy) {
+        part->cand_rank.push_back(k);
+        part->cand_rows.push_back(rows.rows[k]);
+      }
+    });
+    part->dist.resize(part->cand_rank.size());
+    HammingDistances(desc, part->cand_rows.data(), static_cast<int>(part->cand_rank.size()),
+                     part->dist.data());
+    Best b;
+    for (std::size_t c = 0; c < part->cand_rank.size(); ++c) {
+      b.Offer(rows.order[part->cand_rank[c]], part->cand_rank[c], part->dist[c]);
+    }
+    return b;
+  }
+
+  int BestLeftFor(const Context& ctx, int j, Chunk* part) const {
+    int& m = part->memo[static_cast<std::size_t>(j)];
+    if (m != -2) return m;
+    const Eigen::Vector2d& r = ctx.right.features[j].uv;
+    return m = BestIn(ctx, ctx.left_rows, r.x(), r.y(), ctx.right.descriptors.ptr<std::uint8_t>(j),
+                      false, part)
+                   .index;
+  }
+
+  // Left feature i's stereo feature and its eq. 4.2 error; false (and the
+  // reason counted in part->stats) when it has none.
+  bool MatchOne(const Context& ctx, int i, Chunk* part, StereoFeature* out, double* eps) const {
+    BriefStereoStats& stats = part->stats;
+    const Eigen::Vector2d& l = ctx.left.features[i].uv;
+    const Best b = BestIn(ctx, ctx.right_rows, l.x(), l.y(),
+                          ctx.left.descriptors.ptr<std::uint8_t>(i), true, part);
+    if (b.index < 0) {
+      ++stats.no_candidate;
+      return false;
+    }
+    if (b.distance > options_.max_distance) {
+      ++stats.rejected_distance;
+      return false;
+    }
+    if (options_.ratio < 1.0 && b.second < (1 << 20) && b.distance > options_.ratio * b.second) {
+      ++stats.rejected_ratio;
+      return false;
+    }
+    if (options_.left_right_check && BestLeftFor(ctx, b.index, part) != i) {
+      ++stats.rejected_left_right;
+      return false;
+    }
+    const StereoCamera& camera = ctx.camera;
+    const Feature2D& fl = ctx.left.features[i];
+    Feature2D fr = ctx.right.features[b.index];
+    if (ctx.subpixel) {
+      // Along the left's row (rectified): the right position of the left's patch.
+      Eigen::Vector2d r;
+      if (!RefineByPatchSsd(ctx.frame.left(), fl.uv, ctx.frame.right(),
+                            Eigen::Vector2d(fr.uv.x(), fl.uv.y()), options_.subpixel_window,
+                            options_.subpixel_search, 0, &r)) {
+        ++stats.rejected_subpixel;
+        return false;
+      }
+      fr.uv = r;
+    }
+    // Epipolar verification (3.7.2): x_r^T F_l/r x_l ~ 0, as a distance in px.
+    if (!(EpipolarDistance(ctx.F, fl.uv, fr.uv) <= options_.epipolar_threshold)) {
+      ++stats.rejected_epipolar;
+      return false;
+    }
+    OptimalCorrectionOptions copt;
+    copt.max_iterations = options_.correction_iterations;
+    const OptimalCorrectionResult c = KanataniCorrection(ctx.F, fl.uv, fr.uv, copt);
+    Eigen::Vector3d p;
+    if (!c.converged || !TriangulateDLT(ctx.Pl, ctx.Pr, c.x1, c.x2, &p) || !(p.z() > 0.0)) {
+      ++stats.rejected_triangulation;
+      return false;
+    }
+    StereoFeature& sf = *out;
+    const double s2 = options_.pixel_sigma * options_.pixel_sigma;
+    sf.left = fl;
+    sf.right = fr;
+    sf.left.covariance = sf.right.covariance = Eigen::Matrix2d::Identity() * s2;
+    sf.right.track_id = fl.track_id;
+    sf.right.age = fl.age;
+    sf.p_cam = p;
+    sf.left_index = i;
+    sf.right_index = b.index;
+    sf.track_id = fl.track_id;
+    *eps = ExpectedGeometricError(camera.fx, camera.baseline, c.x1.x() - c.x2.x(),
+                                  (fl.uv - c.x1).norm(), (fr.uv - c.x2).norm());
+    Eigen::Matrix3d S;
+    if (!RectifiedTriangulationCovariance(camera, c.x1, c.x2, options_.pixel_sigma, &S)) {
+      ++stats.rejected_triangulation;
+      return false;
+    }
+    if (options_.covariance == "expected_error") {
+      const double lat = options_.pixel_sigma * p.z() / camera.fx;
+      const double sz = std::max(*eps, std::sqrt(S(2, 2)));
+      S = Eigen::Vector3d(lat * lat, lat * lat, sz * sz).asDiagonal();
+    }
+    sf.covariance = S;
+    return true;
   }
 
   BriefStereoOptions options_;

@@ -1,5 +1,5 @@
 // Copyright (c) 2026 The vo authors. BSD-3-Clause.
-// A plugin built for the previous stage API (3, before the Refiner stage):
+// A plugin built for the previous stage API (VO_STAGE_API_VERSION - 1):
 // LoadPlugin must refuse it with a message that says so.
 #include "vo/plugin.h"
 

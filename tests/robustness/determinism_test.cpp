@@ -2,8 +2,8 @@
 //
 // Determinism (issue 8): the same frames and preset give byte-identical
 // trajectories and covariances across runs and across OpenCV thread counts
-// (no vo stage starts threads, but OpenCV's own functions may use
-// cv::parallel_for_).
+// (OpenCV's own functions may use cv::parallel_for_) and across vo's own
+// `threads:` (issue 17).
 #include <cstring>
 
 #include <gtest/gtest.h>
@@ -41,8 +41,8 @@ std::vector<Sample> Frames() {
 
 // Every byte of the outputs that matter: poses (as written to a KITTI file
 // and as raw doubles), covariances, success flags and reasons.
-std::string Fingerprint(const std::string& preset) {
-  auto p = BuildPreset(preset, sim::DefaultTestCamera());
+std::string Fingerprint(const std::string& preset, int threads = 1) {
+  auto p = BuildPreset(preset, sim::DefaultTestCamera(), threads);
   EXPECT_TRUE(p.ok()) << p.status().ToString();
   if (!p.ok()) return "";
   RunResult r = Run(&*p, Frames());
@@ -93,6 +93,27 @@ TEST(Determinism, OneThreadAndDefaultThreadsAreByteIdentical) {
     cv::setNumThreads(threads);
     EXPECT_TRUE(many == one) << preset << ": 1 thread differs from " << threads;
     EXPECT_TRUE(many == four) << preset << ": 4 threads differ from " << threads;
+  }
+}
+
+TEST(Determinism, PipelineThreadsGiveByteIdenticalOutput) {
+  // `pipeline: threads:` runs the two images' pyramids and detections and the
+  // stereo matcher's chunks at once; nothing it produces may change.
+  for (const auto& preset : Presets()) {
+    const std::string one = Fingerprint(preset, 1);
+    const std::string two = Fingerprint(preset, 2);
+    const std::string three = Fingerprint(preset, 3);
+    ASSERT_FALSE(one.empty());
+    EXPECT_TRUE(one == two) << preset << ": threads 2 differs from 1";
+    EXPECT_TRUE(one == three) << preset << ": threads 3 differs from 1";
+  }
+}
+
+TEST(Determinism, ThreadsOutOfRangeIsRefusedByName) {
+  for (int bad : {0, 65}) {
+    auto p = BuildPreset("best", sim::DefaultTestCamera(), bad);
+    ASSERT_FALSE(p.ok());
+    EXPECT_NE(p.status().message().find("threads"), std::string::npos) << p.status().message();
   }
 }
 

@@ -32,12 +32,15 @@ inline std::vector<std::string> Presets() {
   return p;
 }
 
-inline StatusOr<Pipeline> BuildPreset(const std::string& preset, const StereoCamera& camera) {
+/// `threads`: PipelineBuilder::SetThreads (the presets run with 1).
+inline StatusOr<Pipeline> BuildPreset(const std::string& preset, const StereoCamera& camera,
+                                      int threads = 1) {
   VO_ASSIGN_OR_RETURN(ConfigNode root, ConfigNode::LoadFile(std::string(VO_SOURCE_DIR) +
                                                             "/configs/" + preset + ".yaml"));
   PipelineBuilder b;
   VO_RETURN_IF_ERROR(b.FromConfig(root));
   b.SetCamera(camera);
+  b.SetThreads(threads);
   return b.Build();
 }
 

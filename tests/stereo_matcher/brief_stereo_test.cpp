@@ -17,6 +17,7 @@
 #include "support/texture.h"
 #include "vo/descriptor/brief.h"
 #include "vo/detector/fast_grid.h"
+#include "vo/parallel.h"
 
 namespace vo {
 namespace {
@@ -113,6 +114,49 @@ TEST(BriefStereo, RecoversDepthOfTwoPlanes) {
               diag->last_stats().mean_geometric_error);
   ASSERT_GT(counted, 300);
   EXPECT_GT(good, 0.97 * counted);
+}
+
+// threads: the left features are matched in chunks on the runner; every
+// output (features, geometric errors, counts, means) equals the serial one.
+TEST(BriefStereo, ChunkedOnAThreeThreadRunnerEqualsSerial) {
+  cv::Mat l, r;
+  PlanesPair(&l, &r);
+  StereoInput s;
+  Detect(l, r, &s);
+  ASSERT_GT(s.left.size(), 3u * 64u) << "too few features to split into chunks";
+  const StereoCamera cam = SynthCamera();
+  for (const char* subpixel : {"none", "patch"}) {
+    BriefStereoOptions o;
+    o.subpixel = subpixel;
+    auto serial = Make(o);
+    auto threaded = Make(o);
+    const std::unique_ptr<TaskRunner> runner = MakeTaskRunner(3);
+    threaded->SetTaskRunner(runner.get());
+    std::vector<StereoFeature> a, b;
+    ASSERT_TRUE(serial->Match(s.frame, cam, s.left, &a).ok());
+    ASSERT_TRUE(threaded->Match(s.frame, cam, s.left, &b).ok());
+    ASSERT_GT(a.size(), 100u);
+    ASSERT_EQ(a.size(), b.size()) << subpixel;
+    for (std::size_t k = 0; k < a.size(); ++k) {
+      EXPECT_EQ(a[k].left_index, b[k].left_index);
+      EXPECT_EQ(a[k].right_index, b[k].right_index);
+      EXPECT_EQ(a[k].right.uv, b[k].right.uv);
+      EXPECT_EQ(a[k].p_cam, b[k].p_cam);
+      EXPECT_EQ(a[k].covariance, b[k].covariance);
+    }
+    EXPECT_EQ(serial->last_geometric_errors(), threaded->last_geometric_errors());
+    const BriefStereoStats &x = serial->last_stats(), &y = threaded->last_stats();
+    EXPECT_EQ(x.no_candidate, y.no_candidate);
+    EXPECT_EQ(x.rejected_distance, y.rejected_distance);
+    EXPECT_EQ(x.rejected_ratio, y.rejected_ratio);
+    EXPECT_EQ(x.rejected_left_right, y.rejected_left_right);
+    EXPECT_EQ(x.rejected_epipolar, y.rejected_epipolar);
+    EXPECT_EQ(x.rejected_triangulation, y.rejected_triangulation);
+    EXPECT_EQ(x.rejected_subpixel, y.rejected_subpixel);
+    EXPECT_EQ(x.accepted, y.accepted);
+    EXPECT_EQ(x.mean_abs_dy, y.mean_abs_dy);
+    EXPECT_EQ(x.mean_geometric_error, y.mean_geometric_error);
+  }
 }
 
 // subpixel: a fronto-parallel plane at a fractional disparity (right =

@@ -78,6 +78,9 @@ struct RunOptions {
   std::vector<double> lengths;
   /// End the run at the first unusable frame instead of skipping it.
   bool stop_on_bad_frame = false;
+  /// PipelineBuilder::SetThreads: tasks at once inside a frame, [1, 64]; the
+  /// output is the same for any value. 0: the config's `pipeline: threads:`.
+  int threads = 0;
   /// Issue 15, the platform's dead-reckoned prior (vo/io/platform_prior.h):
   /// a KITTI pose file with the platform's pose for every frame of the data
   /// set (frame 0 first, before --first/--step select); with simulate,

@@ -24,6 +24,7 @@
 #include "vo/detector.h"
 #include "vo/motion_solver.h"
 #include "vo/outlier_rejector.h"
+#include "vo/parallel.h"
 #include "vo/refiner.h"
 #include "vo/registry.h"
 #include "vo/stereo_matcher.h"
@@ -124,6 +125,48 @@ TEST_P(DetectorConformance, IsDeterministicAndSurvivesBadImages) {
   BuildPyramid(cv::Mat(1, 1, CV_8UC1, cv::Scalar(3)), 1, &tiny);
   EXPECT_TRUE(d1->Detect(tiny, ImageSide::kLeft, {}, &out).ok());
   EXPECT_EQ(out.size(), 0u);
+}
+
+namespace conformance_detail {
+inline void ExpectSameFeatures(const FeatureSet& a, const FeatureSet& b, const char* what) {
+  ASSERT_EQ(a.size(), b.size()) << what;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a.features[i].uv, b.features[i].uv) << what << " feature " << i;
+    EXPECT_EQ(a.features[i].score, b.features[i].score) << what << " feature " << i;
+  }
+  ASSERT_EQ(a.descriptors.size(), b.descriptors.size()) << what;
+  if (!a.descriptors.empty()) {
+    EXPECT_EQ(cv::norm(a.descriptors, b.descriptors, cv::NORM_INF), 0.0) << what;
+  }
+  EXPECT_EQ(a.level, b.level) << what;
+}
+}  // namespace conformance_detail
+
+// DetectStereo (serial or on a 3-thread runner) gives what Detect on the left,
+// then on the right gives, frame after frame (adaptive state included).
+TEST_P(DetectorConformance, DetectStereoEqualsDetectLeftThenRightOnAnyRunner) {
+  auto plain = Make();
+  auto serial = Make();
+  auto threaded = Make();
+  ASSERT_TRUE(plain && serial && threaded);
+  const std::unique_ptr<TaskRunner> runner = MakeTaskRunner(3);
+  threaded->SetTaskRunner(runner.get());
+  ConformanceScene scene;
+  for (int k = 0; k < 3; ++k) {
+    FrameState f = scene.Frame(k, plain->RequiredPyramidLevels());
+    FeatureSet left, right;
+    ASSERT_TRUE(plain->Detect(f.left_pyramid, ImageSide::kLeft, {}, &left).ok());
+    ASSERT_TRUE(plain->Detect(f.right_pyramid, ImageSide::kRight, {}, &right).ok());
+    for (Detector* d : {serial.get(), threaded.get()}) {
+      FeatureSet l2, r2;
+      ASSERT_TRUE(d->DetectStereo(f.left_pyramid, f.right_pyramid, {}, &l2, &r2).ok());
+      conformance_detail::ExpectSameFeatures(left, l2, "left");
+      conformance_detail::ExpectSameFeatures(right, r2, "right");
+    }
+  }
+  FeatureSet a, b;
+  EXPECT_FALSE(plain->DetectStereo({cv::Mat()}, {cv::Mat()}, {}, &a, &b).ok());
+  EXPECT_FALSE(plain->DetectStereo({}, {}, {}, nullptr, &b).ok());
 }
 
 // ----------------------------------------------------------------------------

@@ -1,0 +1,39 @@
+// Copyright (c) 2026 The vo authors. BSD-3-Clause.
+//
+// Independent work run at once (issue 17, `pipeline: threads:`). A Pipeline
+// owns one TaskRunner and hands it to every stage (Stage::SetTaskRunner); a
+// stage that splits its work into tasks writes each task's result to its own
+// slot and combines them in index order afterwards, so its output is byte for
+// byte the same for any thread count.
+#pragma once
+
+#include <functional>
+#include <memory>
+
+namespace vo {
+
+/// Runs `task(0) ... task(n - 1)`, at most threads() of them at once, and
+/// returns when all have returned. The tasks must not depend on the order in
+/// which they run, nor throw (an exception escaping a task is rethrown on the
+/// calling thread after the others finished). A Run() issued from inside a
+/// task runs its tasks one after another on that task's thread.
+class TaskRunner {
+ public:
+  TaskRunner() = default;
+  TaskRunner(const TaskRunner&) = delete;
+  TaskRunner& operator=(const TaskRunner&) = delete;
+  virtual ~TaskRunner() = default;
+
+  /// Tasks that may run at once (1: one after another on the calling thread).
+  virtual int threads() const = 0;
+  virtual void Run(int n, const std::function<void(int)>& task) const = 0;
+};
+
+/// The runner of `threads: 1`: every task on the calling thread, in order.
+const TaskRunner& SerialTaskRunner();
+
+/// A runner with threads - 1 worker threads (started here, joined by its
+/// destructor) plus the calling thread; threads <= 1 gives a serial runner.
+std::unique_ptr<TaskRunner> MakeTaskRunner(int threads);
+
+}  // namespace vo
