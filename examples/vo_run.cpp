@@ -26,7 +26,7 @@ namespace {
 const char* kUsage =
     "usage: vo_run --config FILE (--kitti DIR | --euroc DIR | --simulate NAME) --out DIR\n"
     "              [--first N] [--last M] [--step S] [--frames N] [--seed S] [--noise SIGMA]\n"
-    "              [--blur PX] [--gain-jitter J] [--quiet]\n"
+    "              [--blur PX] [--gain-jitter J] [--supersample K] [--quiet]\n"
     "              [--lengths L1,L2,...] [--imu-prior [--gyro-bias-from-first S]]\n"
     "              [--stop-on-bad-frame] [--cahv LEFT RIGHT] [--threads N]\n"
     "              [--prior FILE|scenario [--prior-frame FILE] [--prior-sigma-t F]\n"
@@ -60,6 +60,8 @@ const char* kUsage =
     "                    (the three nuisances: rendered into a synthetic world; with\n"
     "                    --kitti or --euroc applied to the real images as they are read:\n"
     "                    gain, blur, noise, rounded to 8 bits)\n"
+    "  --supersample K   simulate: 1 ray per pixel (default) or 2 (2x2 rays averaged,\n"
+    "                    a sensor's pixel-area integration: less aliasing)\n"
     "  --lengths L1,L2   evaluation segment lengths in metres (default: KITTI 100..800 m,\n"
     "                    or the lengths that fit a short sequence)\n"
     "  --imu-prior       EuRoC: give the pipeline the gyro-integrated rotation prior\n"
@@ -156,7 +158,7 @@ int main(int argc, char** argv) {
       a.cahv_right = argv[++i];
     } else if (k == "--config" || k == "--kitti" || k == "--euroc" || k == "--simulate" ||
                k == "--out" || k == "--first" || k == "--last" || k == "--step" ||
-               k == "--frames" || k == "--seed" || k == "--lengths" || k == "--threads" ||
+               k == "--frames" || k == "--seed" || k == "--lengths" || k == "--threads" || k == "--supersample" ||
                k == "--gyro-bias-from-first" || k == "--noise" || k == "--blur" ||
                k == "--gain-jitter" || k == "--prior" || k == "--prior-frame" ||
                k == "--prior-sigma-t" || k == "--prior-sigma-floor" || k == "--prior-sigma-r") {
@@ -173,6 +175,7 @@ int main(int argc, char** argv) {
       if (k == "--frames") ok = ParseInt(v, 2, 1000000, &a.frames);
       if (k == "--seed") ok = ParseInt(v, 0, 2000000000, &a.seed);
       if (k == "--threads") ok = ParseInt(v, 1, 64, &a.threads);
+      if (k == "--supersample") ok = ParseInt(v, 1, 2, &a.supersample);
       if (k == "--gyro-bias-from-first") ok = ParseDouble(v, 0, 3600, &a.gyro_bias_seconds, true, true);
       if (k == "--noise") ok = ParseDouble(v, 0, 100, &a.noise);
       if (k == "--blur") ok = ParseDouble(v, 0, 50, &a.blur);

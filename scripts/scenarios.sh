@@ -5,7 +5,7 @@
 #
 #   scripts/scenarios.sh [--configs "C1 C2 ..."] [--scenarios "S1 S2 ..."]
 #                        [--seeds "K1 K2 ..."] [--frames F] [--first N] [--last M]
-#                        [--lengths L1,L2,...] [--jobs 1|2] [--out DIR]
+#                        [--lengths L1,L2,...] [--supersample K] [--jobs 1|2] [--out DIR]
 #                        [--reuse] [--table-only]
 #
 # Defaults: --configs "configs/best.yaml configs/jpl.yaml configs/johansson.yaml"
@@ -14,7 +14,8 @@
 # A scenario NAME_nuisance is NAME rendered with --noise 4 --gain-jitter 0.15
 # --blur 3 (any vo_run --simulate name works, e.g. drive, free, rover_nuisance).
 # --first/--last (frame range) and --lengths (evaluation segment lengths, m)
-# are passed to vo_run as they are. Each run goes to
+# and --supersample (simulate: 2 = 2x2 rays per pixel) are passed to vo_run as
+# they are. Each run goes to
 # DIR/<config>/<scenario>/seed<K>/ (vo_run's files plus stdout.txt, stderr.txt,
 # rc); --reuse skips runs whose rc file exists, --table-only runs nothing.
 # At most 2 runs at a time (the machine has 2 cores). Needs build/examples/vo_run
@@ -46,7 +47,7 @@ while [[ $# -gt 0 ]]; do
     --scenarios) SCENARIOS=$2; shift 2 ;;
     --seeds) SEEDS=$2; shift 2 ;;
     --frames) FRAMES=$2; shift 2 ;;
-    --first|--last|--lengths) EXTRA+=("$1" "$2"); shift 2 ;;
+    --first|--last|--lengths|--supersample) EXTRA+=("$1" "$2"); shift 2 ;;
     --jobs) JOBS=$2; shift 2 ;;
     --out) OUT=$2; shift 2 ;;
     --reuse) REUSE=1; shift ;;

@@ -29,6 +29,18 @@ class TaskRunner {
   virtual void Run(int n, const std::function<void(int)>& task) const = 0;
 };
 
+/// How many contiguous chunks to split n items into for `runner`: 1 on a
+/// serial runner, else up to 4 per thread (the runner hands chunks to free
+/// threads, which evens out chunks of unequal cost) with at least
+/// min_per_chunk items each. A stage whose items are independent and whose
+/// chunks are joined in order gives the same output for any chunk count.
+inline int TaskChunks(const TaskRunner& runner, int n, int min_per_chunk) {
+  if (runner.threads() <= 1 || min_per_chunk <= 0) return 1;
+  const int by_size = n / min_per_chunk;
+  const int by_threads = 4 * runner.threads();
+  return by_size < 1 ? 1 : (by_size < by_threads ? by_size : by_threads);
+}
+
 /// The runner of `threads: 1`: every task on the calling thread, in order.
 const TaskRunner& SerialTaskRunner();
 

@@ -119,6 +119,7 @@ StatusOr<SequenceSource> OpenSimulated(const RunOptions& o,
   ro.noise_sigma = o.noise;
   ro.blur_sigma = o.blur;
   ro.gain_jitter = o.gain_jitter;
+  ro.supersample = o.supersample;
   src.read = [shared, idx, seed, ro](int i) -> StatusOr<StereoFrame> {
     StereoFrame f;
     const int k = idx[static_cast<std::size_t>(i)];
@@ -229,6 +230,10 @@ Status RunOptions::Validate() const {
               gyro_bias_seconds);
   for (double l : lengths) VO_VALIDATE(l > 0, "RunOptions::lengths", l);
   VO_VALIDATE(threads >= 0 && threads <= 64, "RunOptions::threads", threads);
+  VO_VALIDATE(supersample == 1 || supersample == 2, "RunOptions::supersample", supersample);
+  if (supersample != 1 && simulate.empty()) {
+    return InvalidArgumentError("RunOptions: supersample needs simulate (it is a rendering option)");
+  }
   if (!prior.empty() && imu_prior) {
     return InvalidArgumentError("RunOptions: give only one of prior and imu_prior");
   }

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <vector>
 
 #include <Eigen/Core>
@@ -14,13 +15,17 @@
 namespace vo {
 namespace {
 
-// Central-difference gradients (Doc 6.5 p.8), 0 on the outermost pixels.
-void Gradients(const cv::Mat& image, cv::Mat* gx, cv::Mat* gy) {
-  gx->create(image.size(), CV_32F);
-  gy->create(image.size(), CV_32F);
-  gx->setTo(0);
-  gy->setTo(0);
-  for (int r = 1; r + 1 < image.rows; ++r) {
+// Central-difference gradients (Doc 6.5 p.8) of rows [r0, r1), 0 on the
+// outermost pixels; gx, gy already image-sized CV_32F.
+void GradientRows(const cv::Mat& image, int r0, int r1, cv::Mat* gx, cv::Mat* gy) {
+  for (int r = r0; r < r1; ++r) {
+    if (r == 0 || r + 1 == image.rows) {
+      gx->row(r).setTo(0);
+      gy->row(r).setTo(0);
+      continue;
+    }
+    gx->ptr<float>(r)[0] = gy->ptr<float>(r)[0] = 0.0f;
+    if (image.cols > 1) gx->ptr<float>(r)[image.cols - 1] = gy->ptr<float>(r)[image.cols - 1] = 0.0f;
     const std::uint8_t* up = image.ptr<std::uint8_t>(r - 1);
     const std::uint8_t* row = image.ptr<std::uint8_t>(r);
     const std::uint8_t* down = image.ptr<std::uint8_t>(r + 1);
@@ -49,8 +54,11 @@ struct ForstnerWorkspace {
   cv::Mat interest;              // λmin
 };
 
+// Row-independent steps run in row chunks on `runner`, the three products
+// and the three box sums as three tasks each: every pixel's value is computed
+// as in one pass, so the result is the same for any runner.
 Status InterestImageInto(const cv::Mat& image, const ForstnerOptions& options,
-                         ForstnerWorkspace* ws);
+                         const TaskRunner& runner, ForstnerWorkspace* ws);
 
 class ForstnerDetector final : public Detector {
  public:
@@ -188,7 +196,7 @@ Status ForstnerDetector::DoDetect(const std::vector<cv::Mat>& pyramid, ImageSide
   const int wanted = target - static_cast<int>(retained.size());
   if (wanted <= 0) return OkStatus();
 
-  VO_RETURN_IF_ERROR(InterestImageInto(image, o, &ws_));
+  VO_RETURN_IF_ERROR(InterestImageInto(image, o, task_runner(), &ws_));
 
   // Grid over the image minus the border (Doc 6.5 p.7): one candidate per
   // unoccupied cell, the strongest first.
@@ -210,38 +218,52 @@ Status ForstnerDetector::DoDetect(const std::vector<cv::Mat>& pyramid, ImageSide
 }
 
 Status InterestImageInto(const cv::Mat& image, const ForstnerOptions& options,
-                         ForstnerWorkspace* ws) {
+                         const TaskRunner& runner, ForstnerWorkspace* ws) {
   if (image.empty() || image.type() != CV_8UC1) {
     return InvalidArgumentError("ForstnerInterestImage: image must be a non-empty CV_8UC1");
   }
   VO_RETURN_IF_ERROR(options.Validate());
-  Gradients(image, &ws->gx, &ws->gy);
+  const int rows = image.rows;
+  const int chunks = TaskChunks(runner, rows, 32);
+  auto row_chunks = [&](const std::function<void(int, int)>& rows_fn) {
+    runner.Run(chunks, [&](int k) { rows_fn(rows * k / chunks, rows * (k + 1) / chunks); });
+  };
+  ws->gx.create(image.size(), CV_32F);
+  ws->gy.create(image.size(), CV_32F);
+  row_chunks([&](int r0, int r1) { GradientRows(image, r0, r1, &ws->gx, &ws->gy); });
   const double wx = options.horizontal_weight;
-  cv::multiply(ws->gx, ws->gx, ws->pxx, wx);
-  cv::multiply(ws->gx, ws->gy, ws->pxy, std::sqrt(wx));
-  cv::multiply(ws->gy, ws->gy, ws->pyy);
+  runner.Run(3, [&](int k) {
+    if (k == 0) cv::multiply(ws->gx, ws->gx, ws->pxx, wx);
+    if (k == 1) cv::multiply(ws->gx, ws->gy, ws->pxy, std::sqrt(wx));
+    if (k == 2) cv::multiply(ws->gy, ws->gy, ws->pyy);
+  });
   const cv::Size ksize(options.window, options.window);
   // Unnormalised box sums; the border of the result is masked below.
-  cv::boxFilter(ws->pxx, ws->sxx, CV_32F, ksize, cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
-  cv::boxFilter(ws->pxy, ws->sxy, CV_32F, ksize, cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
-  cv::boxFilter(ws->pyy, ws->syy, CV_32F, ksize, cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
+  runner.Run(3, [&](int k) {
+    const cv::Mat& src = k == 0 ? ws->pxx : k == 1 ? ws->pxy : ws->pyy;
+    cv::Mat& dst = k == 0 ? ws->sxx : k == 1 ? ws->sxy : ws->syy;
+    cv::boxFilter(src, dst, CV_32F, ksize, cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
+  });
   cv::Mat& interest = ws->interest;
   interest.create(image.size(), CV_32F);
   interest.setTo(0);
   const int b = options.border;
-  for (int r = b; r < image.rows - b; ++r) {
-    const float* a = ws->sxx.ptr<float>(r);
-    const float* m = ws->sxy.ptr<float>(r);
-    const float* c = ws->syy.ptr<float>(r);
-    float* out = interest.ptr<float>(r);
-    for (int x = b; x < image.cols - b; ++x) {
-      // Smaller eigenvalue of [a m; m c].
-      const double half_tr = 0.5 * (static_cast<double>(a[x]) + c[x]);
-      const double half_diff = 0.5 * (static_cast<double>(a[x]) - c[x]);
-      const double lmin = half_tr - std::sqrt(half_diff * half_diff + static_cast<double>(m[x]) * m[x]);
-      out[x] = static_cast<float>(std::max(0.0, lmin));
+  row_chunks([&](int r0, int r1) {
+    for (int r = std::max(r0, b); r < std::min(r1, rows - b); ++r) {
+      const float* a = ws->sxx.ptr<float>(r);
+      const float* m = ws->sxy.ptr<float>(r);
+      const float* c = ws->syy.ptr<float>(r);
+      float* out = interest.ptr<float>(r);
+      for (int x = b; x < image.cols - b; ++x) {
+        // Smaller eigenvalue of [a m; m c].
+        const double half_tr = 0.5 * (static_cast<double>(a[x]) + c[x]);
+        const double half_diff = 0.5 * (static_cast<double>(a[x]) - c[x]);
+        const double lmin =
+            half_tr - std::sqrt(half_diff * half_diff + static_cast<double>(m[x]) * m[x]);
+        out[x] = static_cast<float>(std::max(0.0, lmin));
+      }
     }
-  }
+  });
   return OkStatus();
 }
 
@@ -251,7 +273,7 @@ Status ForstnerInterestImage(const cv::Mat& image, const ForstnerOptions& option
                              cv::Mat* interest) {
   if (interest == nullptr) return InvalidArgumentError("ForstnerInterestImage: interest is null");
   ForstnerWorkspace ws;
-  VO_RETURN_IF_ERROR(InterestImageInto(image, options, &ws));
+  VO_RETURN_IF_ERROR(InterestImageInto(image, options, SerialTaskRunner(), &ws));
   *interest = ws.interest;
   return OkStatus();
 }

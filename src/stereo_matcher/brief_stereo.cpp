@@ -147,7 +147,7 @@ class BriefStereoMatcherImpl final : public BriefStereoMatcher {
     // result depends on it alone, and the chunks are joined in order, so the
     // output is the same for any number of chunks.
     const int n = static_cast<int>(left.size());
-    const int chunks = std::max(1, std::min(task_runner().threads(), n / 64));
+    const int chunks = TaskChunks(task_runner(), n, 64);
     std::vector<Chunk> parts(static_cast<std::size_t>(chunks));
     task_runner().Run(chunks, [&](int c) {
       Chunk& part = parts[static_cast<std::size_t>(c)];

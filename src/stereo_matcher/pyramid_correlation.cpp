@@ -88,6 +88,11 @@ class PyramidCorrelationMatcher final : public StereoMatcher {
                 Eigen::Vector2d* right, Eigen::Matrix2d* cov, double* score) const;
   bool Triangulate(const StereoCamera& cam, const Eigen::Vector2d& l, const Eigen::Vector2d& r,
                    Eigen::Vector3d* p, double* gap) const;
+  // Left feature i's stereo feature (search box, correlation, triangulation,
+  // covariance); false when rejected.
+  // F: camera.FundamentalLeftRight().
+  bool MatchFeature(const FrameState& frame, const StereoCamera& camera, const Eigen::Matrix3d& F,
+                    const FeatureSet& left, int i, StereoFeature* out) const;
 
   PyramidCorrelationOptions options_;
   NavCorimgOptions corr_;
@@ -199,98 +204,115 @@ Status PyramidCorrelationMatcher::DoMatch(const FrameState& frame, const StereoC
                                   std::to_string(k) + " sizes differ");
     }
   }
+  // The features in contiguous chunks, one task each (a feature's match
+  // depends on it alone), joined in order: the same output for any number of
+  // chunks.
+  const Eigen::Matrix3d F = camera.FundamentalLeftRight();
+  const int n = static_cast<int>(left.features.size());
+  const int chunks = TaskChunks(task_runner(), n, 16);
+  std::vector<std::vector<StereoFeature>> parts(static_cast<std::size_t>(chunks));
+  task_runner().Run(chunks, [&](int c) {
+    for (int i = n * c / chunks; i < n * (c + 1) / chunks; ++i) {
+      StereoFeature sf;
+      if (MatchFeature(frame, camera, F, left, i, &sf)) parts[static_cast<std::size_t>(c)].push_back(sf);
+    }
+  });
+  for (const auto& part : parts) out->insert(out->end(), part.begin(), part.end());
+  return OkStatus();
+}
+
+bool PyramidCorrelationMatcher::MatchFeature(const FrameState& frame, const StereoCamera& camera,
+                                             const Eigen::Matrix3d& F, const FeatureSet& left,
+                                             int i, StereoFeature* out) const {
   const cv::Mat& L0 = frame.left();
   // Disparity range from the range limits (Doc 6.5 p.12).
   const double d_max = camera.fx * camera.baseline / options_.min_range;
   const double d_min = camera.fx * camera.baseline / options_.max_range;
-  const Eigen::Matrix3d F = camera.FundamentalLeftRight();
   const double m = options_.epipolar_margin;
-  for (std::size_t i = 0; i < left.features.size(); ++i) {
-    const Feature2D& f = left.features[i];
-    const Eigen::Vector2d uv = f.uv;
-    if (!uv.allFinite() || uv.x() < 0 || uv.y() < 0 || uv.x() > L0.cols - 1 || uv.y() > L0.rows - 1) {
-      continue;
-    }
-    // Epipolar search box (Doc 6.5 p.12), general line a u + b v + c = 0.
-    const Eigen::Vector3d line = F * Eigen::Vector3d(uv.x(), uv.y(), 1.0);
-    const double a = line.x(), b = line.y(), c = line.z();
-    Range box;
-    box.u_lo = std::max(0.0, uv.x() - d_max);
-    box.u_hi = std::min(static_cast<double>(L0.cols - 1), uv.x() - d_min);
-    if (box.u_hi < box.u_lo) continue;
-    if (std::abs(b) > 1e-9 * std::hypot(a, b)) {
-      // Not vertical: rows spanned by the line over the columns, ± margin. A
-      // horizontal line spans a single row; the margin still gives the box its
-      // height (the slide's suspected window bug).
-      const double v1 = -(a * box.u_lo + c) / b, v2 = -(a * box.u_hi + c) / b;
-      box.v_lo = std::max(0.0, std::min(v1, v2) - m);
-      box.v_hi = std::min(static_cast<double>(L0.rows - 1), std::max(v1, v2) + m);
-      if (std::abs(a) > 1e-9 * std::abs(b)) {
-        // A slanted line: the columns it crosses inside the row band are what we
-        // have; the rectangle above already contains them.
-      }
-    } else if (std::abs(a) > 0.0) {
-      // Vertical line u = -c / a: a column band, all rows.
-      const double u_line = -c / a;
-      box.u_lo = std::max(box.u_lo, u_line - m);
-      box.u_hi = std::min(box.u_hi, u_line + m);
-      box.v_lo = 0.0;
-      box.v_hi = L0.rows - 1.0;
-    } else {
-      continue;  // degenerate F (no epipolar constraint)
-    }
-    if (box.u_hi < box.u_lo || box.v_hi < box.v_lo) continue;
-
-    Eigen::Vector2d right;
-    Eigen::Matrix2d cov_d;
-    double score = 0;
-    if (!MatchOne(frame, uv, box, &right, &cov_d, &score)) continue;
-    const double disparity = uv.x() - right.x();
-    if (!(disparity > 0.0)) continue;
-
-    Eigen::Vector3d p;
-    double gap = 0;
-    if (!Triangulate(camera, uv, right, &p, &gap)) continue;
-    if (gap > options_.ray_gap_threshold) continue;  // FeaturesRayGaps (p.16-17)
-
-    // Per-image Sigma: half the relative offset's Sigma plus the floor.
-    const double fl2 = options_.pixel_sigma_floor * options_.pixel_sigma_floor;
-    const Eigen::Matrix2d cov_img = 0.5 * cov_d + fl2 * Eigen::Matrix2d::Identity();
-    // FeaturesCov (p.16, 18), Sigma form: J diag(Sl, Sr) J^T, J numerical.
-    Eigen::Matrix<double, 3, 4> J;
-    bool ok = true;
-    const double hstep = 1e-3;
-    for (int k = 0; k < 4 && ok; ++k) {
-      Eigen::Vector4d x(uv.x(), uv.y(), right.x(), right.y()), xp = x, xm = x;
-      xp(k) += hstep;
-      xm(k) -= hstep;
-      Eigen::Vector3d pp, pm;
-      ok = Triangulate(camera, xp.head<2>(), xp.tail<2>(), &pp, nullptr) &&
-           Triangulate(camera, xm.head<2>(), xm.tail<2>(), &pm, nullptr);
-      if (ok) J.col(k) = (pp - pm) / (2.0 * hstep);
-    }
-    if (!ok) continue;
-    Eigen::Matrix4d S = Eigen::Matrix4d::Zero();
-    S.topLeftCorner<2, 2>() = cov_img;
-    S.bottomRightCorner<2, 2>() = cov_img;
-    const Eigen::Matrix3d cov3 = J * S * J.transpose();
-    if (!cov3.allFinite()) continue;
-
-    StereoFeature sf;
-    sf.left = f;
-    sf.left.covariance = cov_img;
-    sf.right = f;
-    sf.right.uv = right;
-    sf.right.covariance = cov_img;
-    sf.right.score = score;
-    sf.p_cam = p;
-    sf.covariance = cov3;
-    sf.left_index = static_cast<int>(i);
-    sf.right_index = -1;
-    sf.track_id = f.track_id;
-    out->push_back(sf);
+  const Feature2D& f = left.features[static_cast<std::size_t>(i)];
+  const Eigen::Vector2d uv = f.uv;
+  if (!uv.allFinite() || uv.x() < 0 || uv.y() < 0 || uv.x() > L0.cols - 1 || uv.y() > L0.rows - 1) {
+    return false;
   }
-  return OkStatus();
+  // Epipolar search box (Doc 6.5 p.12), general line a u + b v + c = 0.
+  const Eigen::Vector3d line = F * Eigen::Vector3d(uv.x(), uv.y(), 1.0);
+  const double a = line.x(), b = line.y(), c = line.z();
+  Range box;
+  box.u_lo = std::max(0.0, uv.x() - d_max);
+  box.u_hi = std::min(static_cast<double>(L0.cols - 1), uv.x() - d_min);
+  if (box.u_hi < box.u_lo) return false;
+  if (std::abs(b) > 1e-9 * std::hypot(a, b)) {
+    // Not vertical: rows spanned by the line over the columns, ± margin. A
+    // horizontal line spans a single row; the margin still gives the box its
+    // height (the slide's suspected window bug).
+    const double v1 = -(a * box.u_lo + c) / b, v2 = -(a * box.u_hi + c) / b;
+    box.v_lo = std::max(0.0, std::min(v1, v2) - m);
+    box.v_hi = std::min(static_cast<double>(L0.rows - 1), std::max(v1, v2) + m);
+    if (std::abs(a) > 1e-9 * std::abs(b)) {
+      // A slanted line: the columns it crosses inside the row band are what we
+      // have; the rectangle above already contains them.
+    }
+  } else if (std::abs(a) > 0.0) {
+    // Vertical line u = -c / a: a column band, all rows.
+    const double u_line = -c / a;
+    box.u_lo = std::max(box.u_lo, u_line - m);
+    box.u_hi = std::min(box.u_hi, u_line + m);
+    box.v_lo = 0.0;
+    box.v_hi = L0.rows - 1.0;
+  } else {
+    return false;  // degenerate F (no epipolar constraint)
+  }
+  if (box.u_hi < box.u_lo || box.v_hi < box.v_lo) return false;
+
+  Eigen::Vector2d right;
+  Eigen::Matrix2d cov_d;
+  double score = 0;
+  if (!MatchOne(frame, uv, box, &right, &cov_d, &score)) return false;
+  const double disparity = uv.x() - right.x();
+  if (!(disparity > 0.0)) return false;
+
+  Eigen::Vector3d p;
+  double gap = 0;
+  if (!Triangulate(camera, uv, right, &p, &gap)) return false;
+  if (gap > options_.ray_gap_threshold) return false;  // FeaturesRayGaps (p.16-17)
+
+  // Per-image Sigma: half the relative offset's Sigma plus the floor.
+  const double fl2 = options_.pixel_sigma_floor * options_.pixel_sigma_floor;
+  const Eigen::Matrix2d cov_img = 0.5 * cov_d + fl2 * Eigen::Matrix2d::Identity();
+  // FeaturesCov (p.16, 18), Sigma form: J diag(Sl, Sr) J^T, J numerical.
+  Eigen::Matrix<double, 3, 4> J;
+  bool ok = true;
+  const double hstep = 1e-3;
+  for (int k = 0; k < 4 && ok; ++k) {
+    Eigen::Vector4d x(uv.x(), uv.y(), right.x(), right.y()), xp = x, xm = x;
+    xp(k) += hstep;
+    xm(k) -= hstep;
+    Eigen::Vector3d pp, pm;
+    ok = Triangulate(camera, xp.head<2>(), xp.tail<2>(), &pp, nullptr) &&
+         Triangulate(camera, xm.head<2>(), xm.tail<2>(), &pm, nullptr);
+    if (ok) J.col(k) = (pp - pm) / (2.0 * hstep);
+  }
+  if (!ok) return false;
+  Eigen::Matrix4d S = Eigen::Matrix4d::Zero();
+  S.topLeftCorner<2, 2>() = cov_img;
+  S.bottomRightCorner<2, 2>() = cov_img;
+  const Eigen::Matrix3d cov3 = J * S * J.transpose();
+  if (!cov3.allFinite()) return false;
+
+  StereoFeature sf;
+  sf.left = f;
+  sf.left.covariance = cov_img;
+  sf.right = f;
+  sf.right.uv = right;
+  sf.right.covariance = cov_img;
+  sf.right.score = score;
+  sf.p_cam = p;
+  sf.covariance = cov3;
+  sf.left_index = i;
+  sf.right_index = -1;
+  sf.track_id = f.track_id;
+  *out = sf;
+  return true;
 }
 
 }  // namespace

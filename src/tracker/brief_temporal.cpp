@@ -125,58 +125,27 @@ class BriefTemporalTracker final : public Tracker {
     std::vector<int> best_j(np, -1), best_cost(np, kNone), second_cost(np, kNone);
     std::vector<int> best_i_for_j(nc, -1), best_cost_for_j(nc, kNone);
     const CurrentByRow rows(curr, right);
-    std::vector<int> cand, dist_l, dist_r;
-    std::vector<const std::uint8_t*> cand_l, cand_r;
-    for (int i = 0; i < np; ++i) {
-      const double bx = half[i].x(), by = half[i].y();
-      const StereoFeature& a = prev.stereo[i];
-      // Candidates: the current features in i's box(es), found by row (the
-      // search range is widened by 1 px and the box tested exactly below).
-      const auto [lo, hi] = rows.Range(cl[i].y() - by - 1.0, cl[i].y() + by + 1.0);
-      cand.clear();
-      cand_l.clear();
-      cand_r.clear();
-      for (std::size_t k = lo; k < hi; ++k) {
-        if (std::abs(rows.lu[k] - cl[i].x()) > bx || std::abs(rows.lv[k] - cl[i].y()) > by) {
-          continue;
-        }
-        if (right &&
-            (std::abs(rows.ru[k] - cr[i].x()) > bx || std::abs(rows.rv[k] - cr[i].y()) > by)) {
-          continue;
-        }
-        cand.push_back(rows.order[k]);
-        cand_l.push_back(rows.left_rows[k]);
-        if (right) cand_r.push_back(rows.right_rows[k]);
+    // The previous features in contiguous chunks of i, one task each: a
+    // feature's best and second-best are its own; each chunk keeps its own
+    // best i per j, and the chunks are merged in order with a strict <, so
+    // ties still go to the lowest i and the result is the same for any
+    // number of chunks (integer costs).
+    const int chunks = TaskChunks(task_runner(), np, 64);
+    std::vector<ChunkBest> parts(static_cast<std::size_t>(chunks));
+    task_runner().Run(chunks, [&](int c) {
+      ChunkBest& part = parts[static_cast<std::size_t>(c)];
+      part.best_i_for_j.assign(static_cast<std::size_t>(nc), -1);
+      part.best_cost_for_j.assign(static_cast<std::size_t>(nc), kNone);
+      for (int i = np * c / chunks; i < np * (c + 1) / chunks; ++i) {
+        SearchBox(prev, rows, i, cl[i], cr[i], half[i], &best_j[i], &best_cost[i],
+                  &second_cost[i], &part);
       }
-      const int n = static_cast<int>(cand.size());
-      dist_l.resize(cand.size());
-      HammingDistances(Row(prev.left_features, a.left_index), cand_l.data(), n, dist_l.data());
-      if (right) {
-        dist_r.resize(cand.size());
-        HammingDistances(Row(prev.right_features, a.right_index), cand_r.data(), n, dist_r.data());
-      }
-      for (int k = 0; k < n; ++k) {
-        const int j = cand[k];
-        const int dl = dist_l[k];
-        if (dl > options_.max_distance) continue;
-        int cost = dl;
-        if (right) {
-          const int dr = dist_r[k];
-          if (dr > options_.max_distance) continue;
-          cost += dr;
-        }
-        // Candidates come in row order; ties go to the lowest j, as in a scan
-        // over all j in index order.
-        if (cost < best_cost[i] || (cost == best_cost[i] && j < best_j[i])) {
-          second_cost[i] = best_cost[i];
-          best_cost[i] = cost;
-          best_j[i] = j;
-        } else if (cost < second_cost[i]) {
-          second_cost[i] = cost;
-        }
-        if (cost < best_cost_for_j[j]) {  // i runs in index order: ties go to the lowest i
-          best_cost_for_j[j] = cost;
-          best_i_for_j[j] = i;
+    });
+    for (const ChunkBest& part : parts) {
+      for (int j = 0; j < nc; ++j) {
+        if (part.best_cost_for_j[j] < best_cost_for_j[j]) {
+          best_cost_for_j[j] = part.best_cost_for_j[j];
+          best_i_for_j[j] = part.best_i_for_j[j];
         }
       }
     }
@@ -197,6 +166,73 @@ class BriefTemporalTracker final : public Tracker {
       if (refine) out->curr_offset.push_back(offset);
     }
     return OkStatus();
+  }
+
+  // One task's scratch and its best previous feature per current one.
+  struct ChunkBest {
+    std::vector<int> cand, dist_l, dist_r;
+    std::vector<const std::uint8_t*> cand_l, cand_r;
+    std::vector<int> best_i_for_j, best_cost_for_j;
+  };
+
+  // Previous feature i against the current features in its box(es) around
+  // (cl, cr) of half size `half`: its best match and costs, and the chunk's
+  // best i per j (i runs in index order within a chunk).
+  void SearchBox(const FrameState& prev, const CurrentByRow& rows, int i,
+                 const Eigen::Vector2d& cl, const Eigen::Vector2d& cr,
+                 const Eigen::Vector2d& half, int* best_j, int* best_cost, int* second_cost,
+                 ChunkBest* part) const {
+    const bool right = options_.check_right;
+    const double bx = half.x(), by = half.y();
+    const StereoFeature& a = prev.stereo[static_cast<std::size_t>(i)];
+    // Candidates: the current features in i's box(es), found by row (the
+    // search range is widened by 1 px and the box tested exactly below).
+    const auto [lo, hi] = rows.Range(cl.y() - by - 1.0, cl.y() + by + 1.0);
+    part->cand.clear();
+    part->cand_l.clear();
+    part->cand_r.clear();
+    for (std::size_t k = lo; k < hi; ++k) {
+      if (std::abs(rows.lu[k] - cl.x()) > bx || std::abs(rows.lv[k] - cl.y()) > by) continue;
+      if (right && (std::abs(rows.ru[k] - cr.x()) > bx || std::abs(rows.rv[k] - cr.y()) > by)) {
+        continue;
+      }
+      part->cand.push_back(rows.order[k]);
+      part->cand_l.push_back(rows.left_rows[k]);
+      if (right) part->cand_r.push_back(rows.right_rows[k]);
+    }
+    const int n = static_cast<int>(part->cand.size());
+    part->dist_l.resize(part->cand.size());
+    HammingDistances(Row(prev.left_features, a.left_index), part->cand_l.data(), n,
+                     part->dist_l.data());
+    if (right) {
+      part->dist_r.resize(part->cand.size());
+      HammingDistances(Row(prev.right_features, a.right_index), part->cand_r.data(), n,
+                       part->dist_r.data());
+    }
+    for (int k = 0; k < n; ++k) {
+      const int j = part->cand[k];
+      const int dl = part->dist_l[k];
+      if (dl > options_.max_distance) continue;
+      int cost = dl;
+      if (right) {
+        const int dr = part->dist_r[k];
+        if (dr > options_.max_distance) continue;
+        cost += dr;
+      }
+      // Candidates come in row order; ties go to the lowest j, as in a scan
+      // over all j in index order.
+      if (cost < *best_cost || (cost == *best_cost && j < *best_j)) {
+        *second_cost = *best_cost;
+        *best_cost = cost;
+        *best_j = j;
+      } else if (cost < *second_cost) {
+        *second_cost = cost;
+      }
+      if (cost < part->best_cost_for_j[j]) {  // ties go to the lowest i
+        part->best_cost_for_j[j] = cost;
+        part->best_i_for_j[j] = i;
+      }
+    }
   }
 
   // refine "patch" (header): where the previous feature i's left patch lies

@@ -211,60 +211,85 @@ class PredictedCorrelationTracker final : public Tracker {
     if (!(cam.fx > 0.0 && cam.fy > 0.0)) {
       return InvalidArgumentError("predicted_correlation: camera focal length must be > 0");
     }
-    const cv::Mat& curr0 = curr.left_pyramid[0];
     // Doc 6.5 p.5, p.21: the expected 2-D motion from the 3-D feature and the
     // predicted camera motion (T_curr_prev = T_prev_curr^-1, types.h).
     const Eigen::Isometry3d T_curr_prev = input.T_prev_curr_predicted.inverse();
     const Matrix6d& S6 = input.prediction_covariance;
 
-    for (std::size_t i = 0; i < prev.stereo.size(); ++i) {
-      const StereoFeature& sf = prev.stereo[i];
-      if (!sf.p_cam.allFinite() || !sf.left.uv.allFinite() || !sf.covariance.allFinite()) {
-        continue;
+    // The features in contiguous chunks, one task each (each feature's track
+    // depends on it alone), joined in order: the same output for any number
+    // of chunks.
+    const int n = static_cast<int>(prev.stereo.size());
+    const int chunks = TaskChunks(task_runner(), n, 16);
+    std::vector<std::vector<std::pair<int, Feature2D>>> parts(static_cast<std::size_t>(chunks));
+    task_runner().Run(chunks, [&](int c) {
+      for (int i = n * c / chunks; i < n * (c + 1) / chunks; ++i) {
+        Feature2D f;
+        if (TrackOne(prev, curr, cam, T_curr_prev, S6, i, &f)) {
+          parts[static_cast<std::size_t>(c)].emplace_back(i, f);
+        }
       }
-      const Eigen::Vector3d p = T_curr_prev * sf.p_cam;
-      if (!(p.z() > 1e-6)) continue;  // behind (or on) the current camera
-      const Eigen::Vector2d uv_pred = cam.ProjectLeft(p);
-      if (!uv_pred.allFinite() || uv_pred.x() < 0.0 || uv_pred.y() < 0.0 ||
-          uv_pred.x() > curr0.cols - 1 || uv_pred.y() > curr0.rows - 1) {
-        continue;  // predicted outside the current image
+    });
+    for (const auto& part : parts) {
+      for (const auto& [i, f] : part) {
+        TemporalMatch tm;
+        tm.prev = i;
+        out->matches.push_back(tm);
+        out->curr_left.push_back(f);
       }
-      // Pixel covariance of the prediction (header, step 1).
-      const Eigen::Matrix2d Suv = PredictedPixelCovariance(sf, p, T_curr_prev, S6, cam);
-      Eigen::Vector2d half0;
-      for (int a = 0; a < 2; ++a) {
-        const double var = Suv(a, a);
-        double h = std::isfinite(var) && var >= 0.0
-                       ? options_.sigma_multiplier * std::sqrt(var) + options_.window_margin
-                       : static_cast<double>(options_.max_search_half);
-        h = std::min<double>(options_.max_search_half, std::max<double>(options_.min_search_half, h));
-        half0[a] = h;
-      }
-
-      Match m;
-      int final_level = 0;
-      if (!TrackCoarseToFine(prev, curr, sf.left.uv, uv_pred, half0, &m, &final_level)) continue;
-      Feature2D f;
-      f.uv = FromLevel(m.uv, final_level);
-      f.covariance = m.covariance * std::ldexp(1.0, 2 * final_level);
-      f.score = m.score;
-      if (options_.refine != "none") {
-        Feature2D refined;
-        if (Refine(prev, curr, sf.left.uv, f.uv, &refined)) f = refined;
-      }
-      if (!f.uv.allFinite() || !f.covariance.allFinite()) continue;
-      if (f.uv.x() < 0.0 || f.uv.y() < 0.0 || f.uv.x() > curr0.cols - 1 ||
-          f.uv.y() > curr0.rows - 1) {
-        continue;
-      }
-      f.track_id = sf.track_id;
-      f.age = sf.left.age;
-      TemporalMatch tm;
-      tm.prev = static_cast<int>(i);
-      out->matches.push_back(tm);
-      out->curr_left.push_back(f);
     }
     return OkStatus();
+  }
+
+  // Previous feature i tracked into the current left image (Doc 6.5 steps
+  // 1-3); false when it is not found.
+  bool TrackOne(const FrameState& prev, const FrameState& curr, const StereoCamera& cam,
+                const Eigen::Isometry3d& T_curr_prev, const Matrix6d& S6, int i,
+                Feature2D* out) const {
+    const cv::Mat& curr0 = curr.left_pyramid[0];
+    const StereoFeature& sf = prev.stereo[static_cast<std::size_t>(i)];
+    if (!sf.p_cam.allFinite() || !sf.left.uv.allFinite() || !sf.covariance.allFinite()) {
+      return false;
+    }
+    const Eigen::Vector3d p = T_curr_prev * sf.p_cam;
+    if (!(p.z() > 1e-6)) return false;  // behind (or on) the current camera
+    const Eigen::Vector2d uv_pred = cam.ProjectLeft(p);
+    if (!uv_pred.allFinite() || uv_pred.x() < 0.0 || uv_pred.y() < 0.0 ||
+        uv_pred.x() > curr0.cols - 1 || uv_pred.y() > curr0.rows - 1) {
+      return false;  // predicted outside the current image
+    }
+    // Pixel covariance of the prediction (header, step 1).
+    const Eigen::Matrix2d Suv = PredictedPixelCovariance(sf, p, T_curr_prev, S6, cam);
+    Eigen::Vector2d half0;
+    for (int a = 0; a < 2; ++a) {
+      const double var = Suv(a, a);
+      double h = std::isfinite(var) && var >= 0.0
+                     ? options_.sigma_multiplier * std::sqrt(var) + options_.window_margin
+                     : static_cast<double>(options_.max_search_half);
+      h = std::min<double>(options_.max_search_half, std::max<double>(options_.min_search_half, h));
+      half0[a] = h;
+    }
+
+    Match m;
+    int final_level = 0;
+    if (!TrackCoarseToFine(prev, curr, sf.left.uv, uv_pred, half0, &m, &final_level)) return false;
+    Feature2D f;
+    f.uv = FromLevel(m.uv, final_level);
+    f.covariance = m.covariance * std::ldexp(1.0, 2 * final_level);
+    f.score = m.score;
+    if (options_.refine != "none") {
+      Feature2D refined;
+      if (Refine(prev, curr, sf.left.uv, f.uv, &refined)) f = refined;
+    }
+    if (!f.uv.allFinite() || !f.covariance.allFinite()) return false;
+    if (f.uv.x() < 0.0 || f.uv.y() < 0.0 || f.uv.x() > curr0.cols - 1 ||
+        f.uv.y() > curr0.rows - 1) {
+      return false;
+    }
+    f.track_id = sf.track_id;
+    f.age = sf.left.age;
+    *out = f;
+    return true;
   }
 
   double MinScore(int level) const {

@@ -19,6 +19,7 @@
 #include "vo/descriptor/brief.h"
 #include "vo/detector/fast_grid.h"
 #include "vo/outlier_rejector/ransac_f.h"
+#include "vo/parallel.h"
 #include "vo/stereo_matcher/brief_stereo.h"
 
 namespace vo {
@@ -159,6 +160,44 @@ TEST(BriefTemporal, MatchesSmallMotionAndUsesPrediction) {
   EXPECT_LT(blind_correct, 0.3 * common);  // only the far points (Z > 25 m) move < 50 px
   EXPECT_GT(pred_correct, 0.8 * common);
   EXPECT_EQ(pred_correct, static_cast<int>(out.matches.size()));
+}
+
+// threads: the previous features are searched in chunks on the runner; the
+// matches (the mutual check across chunks included) equal the serial ones.
+// Every 5th point shares its descriptor with the next, so several previous
+// features compete for one current feature, across chunk borders too.
+TEST(BriefTemporal, ChunkedOnAThreeThreadRunnerEqualsSerial) {
+  World w = MakeWorld(900, 8);
+  for (std::size_t i = 0; i + 1 < w.desc.size(); i += 5) w.desc[i + 1] = w.desc[i].clone();
+  FrameState prev, curr;
+  std::vector<int> pp, pc;
+  Eigen::Isometry3d T_prev_curr = Eigen::Isometry3d::Identity();
+  T_prev_curr.translation() = Eigen::Vector3d(0.05, 0, 0.3);
+  Observe(w, Eigen::Isometry3d::Identity(), 3, 2, &prev, &pp);
+  Observe(w, T_prev_curr, 6, 3, &curr, &pc);
+  ASSERT_GT(prev.stereo.size(), 3u * 64u);
+  const StereoCamera cam = Cam();
+  TrackingInput in;
+  in.prev = &prev;
+  in.curr = &curr;
+  in.camera = &cam;
+  for (bool mutual : {true, false}) {
+    BriefTemporalOptions o;
+    o.mutual = mutual;
+    auto serial = Make(o);
+    auto threaded = Make(o);
+    const std::unique_ptr<TaskRunner> runner = MakeTaskRunner(3);
+    threaded->SetTaskRunner(runner.get());
+    TrackingOutput a, b;
+    ASSERT_TRUE(serial->Track(in, &a).ok());
+    ASSERT_TRUE(threaded->Track(in, &b).ok());
+    ASSERT_GT(a.matches.size(), 100u);
+    ASSERT_EQ(a.matches.size(), b.matches.size()) << "mutual " << mutual;
+    for (std::size_t k = 0; k < a.matches.size(); ++k) {
+      EXPECT_EQ(a.matches[k].prev, b.matches[k].prev);
+      EXPECT_EQ(a.matches[k].curr, b.matches[k].curr);
+    }
+  }
 }
 
 TEST(BriefTemporal, RightImagesMustAgree) {

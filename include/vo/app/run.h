@@ -70,6 +70,10 @@ struct RunOptions {
   double noise = 0.0;        ///< pixel noise sigma, grey levels, [0, 100]
   double blur = 0.0;         ///< blur sigma, px, [0, 50]
   double gain_jitter = 0.0;  ///< per-frame gain change, [0, 1)
+  /// simulate: sim::RenderOptions::supersample, 1 (one ray per pixel, the
+  /// default) or 2 (2x2 rays area-averaged: the pixel-area integration of a
+  /// real sensor, less aliasing; docs/results.md "Session 13").
+  int supersample = 1;
   bool imu_prior = false;    ///< EuRoC: gyro rotation prior per frame
   /// With imu_prior: the mean gyro rate of the first S seconds is the bias,
   /// 0 = none, else (0, 3600).
