@@ -2,6 +2,7 @@
 #include "vo/parallel.h"
 
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <condition_variable>
 #include <exception>
@@ -21,8 +22,12 @@ class SerialRunner final : public TaskRunner {
 };
 
 // Persistent workers; one batch of tasks at a time. The calling thread takes
-// tasks too, so `threads` tasks run at once. Indices are handed out by an
-// atomic counter: which thread runs a task varies, what it writes does not.
+// tasks too, so `threads` tasks run at once. Which thread runs a task varies,
+// what it writes does not. A worker that finished a batch spins for a short
+// while before it sleeps, and the caller spins before it waits for the last
+// task: a stage issues several batches per frame with little serial work
+// between them, and waking a sleeping thread costs tens of microseconds on
+// a VM, as much as a small batch.
 class PoolRunner final : public TaskRunner {
  public:
   explicit PoolRunner(int threads) : threads_(threads) {
@@ -33,6 +38,7 @@ class PoolRunner final : public TaskRunner {
     {
       std::lock_guard<std::mutex> lock(mutex_);
       stop_ = true;
+      published_.store(~std::uint64_t{0});
     }
     wake_.notify_all();
     for (std::thread& t : workers_) t.join();
@@ -49,17 +55,22 @@ class PoolRunner final : public TaskRunner {
       return;
     }
     std::uint64_t batch = 0;
+    bool wake = false;
     {
       std::lock_guard<std::mutex> lock(mutex_);
       task_ = &task;
       n_ = n;
       next_ = 0;
       unfinished_ = n;
+      remaining_.store(n);
       error_ = nullptr;
       batch = ++batch_;
+      published_.store(batch);
+      wake = sleepers_ > 0;
     }
-    wake_.notify_all();
+    if (wake) wake_.notify_all();
     Work(batch);
+    SpinUntil([this] { return remaining_.load() == 0; });
     std::exception_ptr error;
     {
       std::unique_lock<std::mutex> lock(mutex_);
@@ -72,6 +83,19 @@ class PoolRunner final : public TaskRunner {
   }
 
  private:
+  static constexpr std::chrono::microseconds kSpin{100};
+
+  // Busy-waits until done() or kSpin passed; true when done().
+  template <class Done>
+  static bool SpinUntil(Done&& done) {
+    const auto until = std::chrono::steady_clock::now() + kSpin;
+    for (int k = 0;; ++k) {
+      if (done()) return true;
+      if ((k & 63) == 63 && std::chrono::steady_clock::now() > until) return false;
+      std::this_thread::yield();
+    }
+  }
+
   // Takes tasks of batch `batch` until none is left. Indices are handed out
   // under the lock (a batch has a few coarse tasks); a worker that wakes late
   // finds its batch gone and takes nothing.
@@ -93,6 +117,7 @@ class PoolRunner final : public TaskRunner {
       }
       std::lock_guard<std::mutex> lock(mutex_);
       if (error && !error_) error_ = error;
+      remaining_.fetch_sub(1);
       if (--unfinished_ == 0) done_.notify_all();
     }
   }
@@ -100,9 +125,12 @@ class PoolRunner final : public TaskRunner {
   void WorkerLoop() const {
     std::uint64_t seen = 0;
     for (;;) {
+      SpinUntil([&] { return published_.load() != seen; });
       {
         std::unique_lock<std::mutex> lock(mutex_);
+        ++sleepers_;
         wake_.wait(lock, [&] { return stop_ || (batch_ != seen && task_ != nullptr); });
+        --sleepers_;
         if (stop_) return;
         seen = batch_;
       }
@@ -113,6 +141,8 @@ class PoolRunner final : public TaskRunner {
   const int threads_;
   std::vector<std::thread> workers_;
   mutable std::atomic<bool> busy_{false};
+  mutable std::atomic<std::uint64_t> published_{0};  // the last batch (spinning workers read it)
+  mutable std::atomic<int> remaining_{0};            // tasks of the batch not finished (spin)
   // Guarded by mutex_:
   mutable std::mutex mutex_;
   mutable std::condition_variable wake_, done_;
@@ -120,6 +150,7 @@ class PoolRunner final : public TaskRunner {
   mutable int n_ = 0;
   mutable int next_ = 0;
   mutable int unfinished_ = 0;
+  mutable int sleepers_ = 0;
   mutable std::uint64_t batch_ = 0;
   mutable std::exception_ptr error_;
   bool stop_ = false;

@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <sstream>
 
@@ -330,18 +331,54 @@ bool RetryWithoutEscapedPoints(const StereoCamera& cam, const Eigen::Matrix<doub
   return gone > 0 && static_cast<int>(X->size()) >= min_points && iteration_left;
 }
 
-double CostReproj(const StereoCamera& cam, const std::vector<ReprojPoint>& pts,
-                  const Eigen::Matrix3d& R, const Eigen::Vector3d& T,
-                  const std::vector<Eigen::Vector3d>& X) {
+// fn(i) for i in [0, n) in chunks on `runner`; fn writes only point i's slots.
+template <class Fn>
+void ForEachPoint(const TaskRunner& runner, std::size_t n, Fn&& fn) {
+  const int count = static_cast<int>(n);
+  const int chunks = TaskChunks(runner, count, 32);
+  runner.Run(chunks, [&](int c) {
+    for (int i = count * c / chunks; i < count * (c + 1) / chunks; ++i) {
+      fn(static_cast<std::size_t>(i));
+    }
+  });
+}
+
+// The sum over points of term(i, &behind) in point order: infinity at the
+// first point that is behind a camera (as one serial pass would return).
+template <class Term>
+double SumOverPoints(const TaskRunner& runner, std::size_t n, Term&& term) {
+  thread_local std::vector<double> terms;
+  thread_local std::vector<std::uint8_t> behind;
+  terms.resize(n);
+  behind.resize(n);
+  std::vector<double>& t = terms;
+  std::vector<std::uint8_t>& bad = behind;
+  ForEachPoint(runner, n, [&](std::size_t i) {
+    bool b = false;
+    t[i] = term(i, &b);
+    bad[i] = b ? 1 : 0;
+  });
   double c = 0.0;
-  for (std::size_t i = 0; i < pts.size(); ++i) {
-    const Eigen::Vector3d Y = R * X[i] + T;
-    if (!(X[i].z() > 0.0) || !(Y.z() > 0.0)) return std::numeric_limits<double>::infinity();
-    const Vector4d rp = Project(cam, X[i]) - pts[i].z_prev;
-    const Vector4d rc = Project(cam, Y) - pts[i].z_curr;
-    c += rp.dot(pts[i].W_prev * rp) + rc.dot(pts[i].W_curr * rc);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (bad[i]) return std::numeric_limits<double>::infinity();
+    c += t[i];
   }
   return c;
+}
+
+double CostReproj(const TaskRunner& runner, const StereoCamera& cam,
+                  const std::vector<ReprojPoint>& pts, const Eigen::Matrix3d& R,
+                  const Eigen::Vector3d& T, const std::vector<Eigen::Vector3d>& X) {
+  return SumOverPoints(runner, pts.size(), [&](std::size_t i, bool* behind) {
+    const Eigen::Vector3d Y = R * X[i] + T;
+    if (!(X[i].z() > 0.0) || !(Y.z() > 0.0)) {
+      *behind = true;
+      return 0.0;
+    }
+    const Vector4d rp = Project(cam, X[i]) - pts[i].z_prev;
+    const Vector4d rc = Project(cam, Y) - pts[i].z_curr;
+    return rp.dot(pts[i].W_prev * rp) + rc.dot(pts[i].W_curr * rc);
+  });
 }
 
 // An orthonormal basis of the column space of the 8x3 whitened point Jacobian
@@ -385,13 +422,17 @@ Eigen::Matrix<double, 8, 3> OrthonormalColumnBasis(const Eigen::Matrix<double, 8
 // gradient Bp^T r as one cluster of the sandwich covariance
 // (geometry/robust_covariance.h).
 template <int K>
-void AccumulateReducedPoint(const ReprojPoint& pt, const Matrix43d& Jp_x, const Matrix43d& Jc_x,
-                            const Eigen::Matrix<double, 4, K>& Jp_m,
-                            const Eigen::Matrix<double, 4, K>& Jc_m, const Vector4d& rp,
-                            const Vector4d& rc, Eigen::Matrix<double, K, K>* S,
-                            Eigen::Matrix<double, K, 1>* b, Eigen::Matrix<double, K, 3>* hmx,
-                            Eigen::Matrix3d* hxx_inv, Eigen::Vector3d* g_x,
-                            SandwichMeat<K>* meat) {
+struct ReducedPoint {
+  Eigen::Matrix<double, K, K> S;      // Bp^T Bp
+  Eigen::Matrix<double, K, 1> score;  // Bp^T r
+};
+
+template <int K>
+void ReducePoint(const ReprojPoint& pt, const Matrix43d& Jp_x, const Matrix43d& Jc_x,
+                 const Eigen::Matrix<double, 4, K>& Jp_m, const Eigen::Matrix<double, 4, K>& Jc_m,
+                 const Vector4d& rp, const Vector4d& rc, ReducedPoint<K>* out,
+                 Eigen::Matrix<double, K, 3>* hmx, Eigen::Matrix3d* hxx_inv,
+                 Eigen::Vector3d* g_x) {
   Eigen::Matrix<double, 8, 3> A;
   Eigen::Matrix<double, 8, K> B;
   Eigen::Matrix<double, 8, 1> r;
@@ -410,27 +451,44 @@ void AccumulateReducedPoint(const ReprojPoint& pt, const Matrix43d& Jp_x, const 
   const Eigen::Matrix<double, 8, 1> rpj = r - Q * (Q.transpose() * r);
   // lazyProduct: 7 + 8 + 7 is past Eigen's size threshold for coefficient-based
   // products, and its packed GEMM for this 7x7 was 5 % of best's frame (perf).
-  S->noalias() += Bp.transpose().lazyProduct(Bp);
-  const Eigen::Matrix<double, K, 1> score = Bp.transpose() * rpj;
-  *b += score;
-  if (meat != nullptr) meat->Add(score);
+  out->S.noalias() = Bp.transpose().lazyProduct(Bp);
+  out->score.noalias() = Bp.transpose() * rpj;
+}
+
+// The reduced system of every point: ReducePoint(i) for i in chunks on
+// `runner` (each writes only point i's slots), then S, b and the sandwich's
+// meat summed in point order, so the sums are those of one serial pass for
+// any runner.
+template <int K, class PointFn>
+void ReduceAllPoints(const TaskRunner& runner, std::size_t n, PointFn&& point,
+                     Eigen::Matrix<double, K, K>* S, Eigen::Matrix<double, K, 1>* b,
+                     SandwichMeat<K>* meat) {
+  thread_local std::vector<ReducedPoint<K>> parts;
+  parts.resize(n);
+  std::vector<ReducedPoint<K>>& slots = parts;
+  ForEachPoint(runner, n, [&](std::size_t i) { point(i, &slots[i]); });
+  S->setZero();
+  b->setZero();
+  for (std::size_t i = 0; i < n; ++i) {
+    S->noalias() += slots[i].S;
+    *b += slots[i].score;
+    if (meat != nullptr) meat->Add(slots[i].score);
+  }
 }
 
 // Builds the reduced system S dm = -b; returns per-point blocks for
 // back-substitution (and, with `meat`, each point's score).
-void ReprojNormal(const StereoCamera& cam, const std::vector<ReprojPoint>& pts,
-                  const Eigen::Matrix3d& R, const Eigen::Vector3d& T,
-                  const std::vector<Eigen::Vector3d>& X, Matrix6d* S, Vector6d* b,
-                  std::vector<Eigen::Matrix<double, 6, 3>>* Hmx,
+void ReprojNormal(const TaskRunner& runner, const StereoCamera& cam,
+                  const std::vector<ReprojPoint>& pts, const Eigen::Matrix3d& R,
+                  const Eigen::Vector3d& T, const std::vector<Eigen::Vector3d>& X, Matrix6d* S,
+                  Vector6d* b, std::vector<Eigen::Matrix<double, 6, 3>>* Hmx,
                   std::vector<Eigen::Matrix3d>* Hxx_inv, std::vector<Eigen::Vector3d>* gx,
                   SandwichMeat<6>* meat = nullptr) {
-  S->setZero();
-  b->setZero();
   const std::size_t n = pts.size();
   Hmx->resize(n);
   Hxx_inv->resize(n);
   gx->resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
+  ReduceAllPoints<6>(runner, n, [&](std::size_t i, ReducedPoint<6>* out) {
     const Eigen::Vector3d RX = R * X[i];
     const Eigen::Vector3d Y = RX + T;
     const Vector4d rp = Project(cam, X[i]) - pts[i].z_prev;
@@ -442,9 +500,9 @@ void ReprojNormal(const StereoCamera& cam, const std::vector<ReprojPoint>& pts,
     dY_dm.rightCols<3>().setIdentity();
     const Matrix46d Jc_m = Jy * dY_dm;
     const Matrix43d Jc_x = Jy * R;
-    AccumulateReducedPoint<6>(pts[i], Jp_x, Jc_x, Matrix46d::Zero(), Jc_m, rp, rc, S, b,
-                              &(*Hmx)[i], &(*Hxx_inv)[i], &(*gx)[i], meat);
-  }
+    ReducePoint<6>(pts[i], Jp_x, Jc_x, Matrix46d::Zero(), Jc_m, rp, rc, out, &(*Hmx)[i],
+                   &(*Hxx_inv)[i], &(*gx)[i]);
+  }, S, b, meat);
 }
 
 bool MlSolverImpl::RefineReprojection(const MotionProblem& problem,
@@ -464,12 +522,12 @@ bool MlSolverImpl::RefineReprojection(const MotionProblem& problem,
   std::vector<Eigen::Vector3d> X1(X.size());
   for (int it = 1; it <= options_.max_iterations; ++it) {
     *iterations = it;
-    const double c0 = CostReproj(cam, pts, *R, *T, X);
+    const double c0 = CostReproj(task_runner(), cam, pts, *R, *T, X);
     if (!std::isfinite(c0)) {
       *reason = "point behind the camera at the initial motion";
       return false;
     }
-    ReprojNormal(cam, pts, *R, *T, X, &S, &b, &Hmx, &Hxx_inv, &gx);
+    ReprojNormal(task_runner(), cam, pts, *R, *T, X, &S, &b, &Hmx, &Hxx_inv, &gx);
     Eigen::LDLT<Matrix6d> ldlt(S);
     if (ldlt.info() != Eigen::Success || !S.allFinite()) {
       *reason = "singular reduced normal matrix";
@@ -487,10 +545,10 @@ bool MlSolverImpl::RefineReprojection(const MotionProblem& problem,
       const Vector6d ds = scale * d;
       R1 = NearestRotation(ExpSO3(ds.head<3>()) * *R);
       T1 = *T + ds.tail<3>();
-      for (std::size_t i = 0; i < X.size(); ++i) {
+      ForEachPoint(task_runner(), X.size(), [&](std::size_t i) {
         X1[i] = UpdatedPoint(X[i], Hxx_inv[i] * (gx[i] + Hmx[i].transpose() * d) * scale, R1, T1);
-      }
-      c1 = CostReproj(cam, pts, R1, T1, X1);
+      });
+      c1 = CostReproj(task_runner(), cam, pts, R1, T1, X1);
       if (c1 <= c0 * (1.0 + 1e-12) + 1e-300) break;
     }
     if (!(c1 <= c0 * (1.0 + 1e-12) + 1e-300)) {
@@ -520,10 +578,10 @@ bool MlSolverImpl::RefineReprojection(const MotionProblem& problem,
     }
   }
   SandwichMeat<6> meat;
-  ReprojNormal(cam, pts, *R, *T, X, H_motion, &b, &Hmx, &Hxx_inv, &gx,
+  ReprojNormal(task_runner(), cam, pts, *R, *T, X, H_motion, &b, &Hmx, &Hxx_inv, &gx,
                robust != nullptr ? &meat : nullptr);
   if (robust != nullptr) robust->valid = SandwichCovariance<6>(*H_motion, meat, &robust->covariance);
-  *cost = CostReproj(cam, pts, *R, *T, X);
+  *cost = CostReproj(task_runner(), cam, pts, *R, *T, X);
   return H_motion->allFinite() && std::isfinite(*cost);
 }
 
@@ -531,36 +589,37 @@ bool MlSolverImpl::RefineReprojection(const MotionProblem& problem,
 using Matrix7d = Eigen::Matrix<double, 7, 7>;
 using Vector7d = Eigen::Matrix<double, 7, 1>;
 
-double CostReprojOffset(const StereoCamera& cam, const std::vector<ReprojPoint>& pts,
-                        const Eigen::Matrix3d& R, const Eigen::Vector3d& T,
-                        const std::vector<Eigen::Vector3d>& X, double delta) {
-  double c = 0.0;
+double CostReprojOffset(const TaskRunner& runner, const StereoCamera& cam,
+                        const std::vector<ReprojPoint>& pts, const Eigen::Matrix3d& R,
+                        const Eigen::Vector3d& T, const std::vector<Eigen::Vector3d>& X,
+                        double delta) {
   const Vector4d off(0.0, 0.0, delta, 0.0);
-  for (std::size_t i = 0; i < pts.size(); ++i) {
+  return SumOverPoints(runner, pts.size(), [&](std::size_t i, bool* behind) {
     const Eigen::Vector3d Y = R * X[i] + T;
-    if (!(X[i].z() > 0.0) || !(Y.z() > 0.0)) return std::numeric_limits<double>::infinity();
+    if (!(X[i].z() > 0.0) || !(Y.z() > 0.0)) {
+      *behind = true;
+      return 0.0;
+    }
     const Vector4d rp = Project(cam, X[i]) + off - pts[i].z_prev;
     const Vector4d rc = Project(cam, Y) + off - pts[i].z_curr;
-    c += rp.dot(pts[i].W_prev * rp) + rc.dot(pts[i].W_curr * rc);
-  }
-  return c;
+    return rp.dot(pts[i].W_prev * rp) + rc.dot(pts[i].W_curr * rc);
+  });
 }
 
 // Reduced 7x7 system over m = (dtheta, dT, ddelta); no prior term here.
-void ReprojNormalOffset(const StereoCamera& cam, const std::vector<ReprojPoint>& pts,
-                        const Eigen::Matrix3d& R, const Eigen::Vector3d& T,
-                        const std::vector<Eigen::Vector3d>& X, double delta, Matrix7d* S,
-                        Vector7d* b, std::vector<Eigen::Matrix<double, 7, 3>>* Hmx,
+void ReprojNormalOffset(const TaskRunner& runner, const StereoCamera& cam,
+                        const std::vector<ReprojPoint>& pts, const Eigen::Matrix3d& R,
+                        const Eigen::Vector3d& T, const std::vector<Eigen::Vector3d>& X,
+                        double delta, Matrix7d* S, Vector7d* b,
+                        std::vector<Eigen::Matrix<double, 7, 3>>* Hmx,
                         std::vector<Eigen::Matrix3d>* Hxx_inv,
                         std::vector<Eigen::Vector3d>* gx, SandwichMeat<7>* meat = nullptr) {
-  S->setZero();
-  b->setZero();
   const std::size_t n = pts.size();
   Hmx->resize(n);
   Hxx_inv->resize(n);
   gx->resize(n);
   const Vector4d off(0.0, 0.0, delta, 0.0);
-  for (std::size_t i = 0; i < n; ++i) {
+  ReduceAllPoints<7>(runner, n, [&](std::size_t i, ReducedPoint<7>* out) {
     const Eigen::Vector3d RX = R * X[i];
     const Eigen::Vector3d Y = RX + T;
     const Vector4d rp = Project(cam, X[i]) + off - pts[i].z_prev;
@@ -576,9 +635,9 @@ void ReprojNormalOffset(const StereoCamera& cam, const std::vector<ReprojPoint>&
     Jp_m.setZero();
     Jp_m.col(6) = Vector4d(0.0, 0.0, 1.0, 0.0);
     const Matrix43d Jc_x = Jy * R;
-    AccumulateReducedPoint<7>(pts[i], Jp_x, Jc_x, Jp_m, Jc_m, rp, rc, S, b, &(*Hmx)[i],
-                              &(*Hxx_inv)[i], &(*gx)[i], meat);
-  }
+    ReducePoint<7>(pts[i], Jp_x, Jc_x, Jp_m, Jc_m, rp, rc, out, &(*Hmx)[i], &(*Hxx_inv)[i],
+                   &(*gx)[i]);
+  }, S, b, meat);
 }
 
 bool MlSolverImpl::RefineReprojectionOffset(const MotionProblem& problem,
@@ -595,7 +654,7 @@ bool MlSolverImpl::RefineReprojectionOffset(const MotionProblem& problem,
   if (!PrepareReprojection(problem, pairs, &pts, &X, reason)) return false;
   auto total = [&](const Eigen::Matrix3d& Rx, const Eigen::Vector3d& Tx,
                    const std::vector<Eigen::Vector3d>& Xx, double dx) {
-    return CostReprojOffset(cam, pts, Rx, Tx, Xx, dx) +
+    return CostReprojOffset(task_runner(), cam, pts, Rx, Tx, Xx, dx) +
            prior_info * (dx - prior_mean) * (dx - prior_mean);
   };
   Matrix7d S;
@@ -611,7 +670,7 @@ bool MlSolverImpl::RefineReprojectionOffset(const MotionProblem& problem,
       *reason = "point behind the camera at the initial motion";
       return false;
     }
-    ReprojNormalOffset(cam, pts, *R, *T, X, *delta, &S, &b, &Hmx, &Hxx_inv, &gx);
+    ReprojNormalOffset(task_runner(), cam, pts, *R, *T, X, *delta, &S, &b, &Hmx, &Hxx_inv, &gx);
     S(6, 6) += prior_info;
     b(6) += prior_info * (*delta - prior_mean);
     Eigen::LDLT<Matrix7d> ldlt(S);
@@ -632,9 +691,9 @@ bool MlSolverImpl::RefineReprojectionOffset(const MotionProblem& problem,
       R1 = NearestRotation(ExpSO3(ds.head<3>()) * *R);
       T1 = *T + ds.segment<3>(3);
       delta1 = *delta + ds(6);
-      for (std::size_t i = 0; i < X.size(); ++i) {
+      ForEachPoint(task_runner(), X.size(), [&](std::size_t i) {
         X1[i] = UpdatedPoint(X[i], Hxx_inv[i] * (gx[i] + Hmx[i].transpose() * d) * scale, R1, T1);
-      }
+      });
       c1 = total(R1, T1, X1, delta1);
       if (c1 <= c0 * (1.0 + 1e-12) + 1e-300) break;
     }
@@ -668,7 +727,7 @@ bool MlSolverImpl::RefineReprojectionOffset(const MotionProblem& problem,
     }
   }
   SandwichMeat<7> meat;
-  ReprojNormalOffset(cam, pts, *R, *T, X, *delta, &S, &b, &Hmx, &Hxx_inv, &gx,
+  ReprojNormalOffset(task_runner(), cam, pts, *R, *T, X, *delta, &S, &b, &Hmx, &Hxx_inv, &gx,
                      robust != nullptr ? &meat : nullptr);
   if (robust != nullptr) {
     // The prior on delta enters bread and meat with its own (model) information;
@@ -693,7 +752,7 @@ bool MlSolverImpl::RefineReprojectionOffset(const MotionProblem& problem,
   // motion information with delta marginalised under its posterior.
   *frame_info = std::max(0.0, S(6, 6) - smd.dot(lm.solve(smd)));
   *H_motion = Smm - smd * smd.transpose() / (S(6, 6) + prior_info);
-  *cost = CostReprojOffset(cam, pts, *R, *T, X, *delta);
+  *cost = CostReprojOffset(task_runner(), cam, pts, *R, *T, X, *delta);
   return H_motion->allFinite() && std::isfinite(*cost) && std::isfinite(*frame_info);
 }
 
