@@ -27,6 +27,7 @@ class RigidityRejector final : public OutlierRejector {
  private:
   Status DoReject(const RejectionInput& input, std::vector<std::uint8_t>* inlier) override;
   RigidityOptions options_;
+  std::vector<double> pair_scores_;  // all-pairs mean: the upper triangle, kept between frames
 };
 
 // One point of the pair graph, copied out of its StereoFeature so the
@@ -126,23 +127,38 @@ Status RigidityRejector::DoReject(const RejectionInput& input, std::vector<std::
 
   const bool all_pairs = options_.max_partners == 0 || options_.max_partners >= n - 1;
   if (all_pairs && options_.score != "median") {
-    // Every pair, mean score: no graph is stored. Each feature's sum gets its
-    // pair scores in partner order (as a graph's edge list would), and a
-    // removed feature's scores are recomputed (session 12: building the
-    // n x (n - 1) edge lists was 6 % of best's frame).
+    // Every pair, mean score: no graph is stored (session 12: building the
+    // n x (n - 1) edge lists was 6 % of best's frame). The upper triangle of
+    // pair scores is computed in row chunks on the runner (a score depends on
+    // its pair alone), then each feature's sum gets its scores in partner
+    // order, as one serial pass adds them, whatever the thread count.
+    const auto row = [n](int a) {
+      return static_cast<std::size_t>(a) * static_cast<std::size_t>(2 * n - a - 1) / 2;
+    };
+    pair_scores_.resize(row(n));
+    double* E = pair_scores_.data();
+    const int chunks = TaskChunks(task_runner(), n, 16);
+    task_runner().Run(chunks, [&](int c) {
+      for (int a = n * c / chunks; a < n * (c + 1) / chunks; ++a) {
+        double* Ea = E + row(a);  // Ea[b - a - 1]: pair (a, b), b > a
+        for (int b = a + 1; b < n; ++b) Ea[b - a - 1] = PairScore(P[a], P[b], Q[a], Q[b]);
+      }
+    });
+    auto score_of = [&](int a, int b) {  // a != b
+      const int lo = std::min(a, b), hi = std::max(a, b);
+      return E[row(lo) + static_cast<std::size_t>(hi - lo - 1)];
+    };
     for (int a = 0; a < n; ++a) {
       count[a] = n - 1;
       for (int b = a + 1; b < n; ++b) {
-        const double e = PairScore(P[a], P[b], Q[a], Q[b]);
+        const double e = score_of(a, b);
         sum[a] += e;
         sum[b] += e;
       }
     }
     eliminate(mean, [&](int w, auto&& visit) {
       for (int o = 0; o < n; ++o) {
-        if (o == w) continue;
-        const int lo = std::min(w, o), hi = std::max(w, o);
-        visit(o, PairScore(P[lo], P[hi], Q[lo], Q[hi]));
+        if (o != w) visit(o, score_of(w, o));
       }
     });
     return OkStatus();
