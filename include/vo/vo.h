@@ -9,6 +9,7 @@
 #include "vo/frame_state.h"
 #include "vo/motion_solver.h"
 #include "vo/outlier_rejector.h"
+#include "vo/parallel.h"
 #include "vo/pipeline.h"
 #include "vo/plugin.h"
 #include "vo/refiner.h"
