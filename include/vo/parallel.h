@@ -41,6 +41,14 @@ inline int TaskChunks(const TaskRunner& runner, int n, int min_per_chunk) {
   return by_size < 1 ? 1 : (by_size < by_threads ? by_size : by_threads);
 }
 
+/// Splits [0, n) into `chunks` contiguous ranges, chunk c = [n c / chunks,
+/// n (c + 1) / chunks), and runs range(c, begin, end) for each as one task
+/// of `runner` (chunks from TaskChunks; the caller sizes per-chunk slots).
+inline void RunChunks(const TaskRunner& runner, int n, int chunks,
+                      const std::function<void(int, int, int)>& range) {
+  runner.Run(chunks, [&](int c) { range(c, n * c / chunks, n * (c + 1) / chunks); });
+}
+
 /// The runner of `threads: 1`: every task on the calling thread, in order.
 const TaskRunner& SerialTaskRunner();
 

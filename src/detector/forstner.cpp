@@ -226,7 +226,7 @@ Status InterestImageInto(const cv::Mat& image, const ForstnerOptions& options,
   const int rows = image.rows;
   const int chunks = TaskChunks(runner, rows, 32);
   auto row_chunks = [&](const std::function<void(int, int)>& rows_fn) {
-    runner.Run(chunks, [&](int k) { rows_fn(rows * k / chunks, rows * (k + 1) / chunks); });
+    RunChunks(runner, rows, chunks, [&](int, int r0, int r1) { rows_fn(r0, r1); });
   };
   ws->gx.create(image.size(), CV_32F);
   ws->gy.create(image.size(), CV_32F);

@@ -335,11 +335,8 @@ bool RetryWithoutEscapedPoints(const StereoCamera& cam, const Eigen::Matrix<doub
 template <class Fn>
 void ForEachPoint(const TaskRunner& runner, std::size_t n, Fn&& fn) {
   const int count = static_cast<int>(n);
-  const int chunks = TaskChunks(runner, count, 32);
-  runner.Run(chunks, [&](int c) {
-    for (int i = count * c / chunks; i < count * (c + 1) / chunks; ++i) {
-      fn(static_cast<std::size_t>(i));
-    }
+  RunChunks(runner, count, TaskChunks(runner, count, 32), [&](int, int begin, int end) {
+    for (int i = begin; i < end; ++i) fn(static_cast<std::size_t>(i));
   });
 }
 

@@ -138,8 +138,8 @@ Status RigidityRejector::DoReject(const RejectionInput& input, std::vector<std::
     pair_scores_.resize(row(n));
     double* E = pair_scores_.data();
     const int chunks = TaskChunks(task_runner(), n, 16);
-    task_runner().Run(chunks, [&](int c) {
-      for (int a = n * c / chunks; a < n * (c + 1) / chunks; ++a) {
+    RunChunks(task_runner(), n, chunks, [&](int, int begin, int end) {
+      for (int a = begin; a < end; ++a) {
         double* Ea = E + row(a);  // Ea[b - a - 1]: pair (a, b), b > a
         for (int b = a + 1; b < n; ++b) Ea[b - a - 1] = PairScore(P[a], P[b], Q[a], Q[b]);
       }

@@ -149,10 +149,10 @@ class BriefStereoMatcherImpl final : public BriefStereoMatcher {
     const int n = static_cast<int>(left.size());
     const int chunks = TaskChunks(task_runner(), n, 64);
     std::vector<Chunk> parts(static_cast<std::size_t>(chunks));
-    task_runner().Run(chunks, [&](int c) {
+    RunChunks(task_runner(), n, chunks, [&](int c, int begin, int end) {
       Chunk& part = parts[static_cast<std::size_t>(c)];
       part.memo.assign(right.size(), -2);
-      for (int i = n * c / chunks; i < n * (c + 1) / chunks; ++i) {
+      for (int i = begin; i < end; ++i) {
         StereoFeature sf;
         double eps = 0.0;
         if (MatchOne(ctx, i, &part, &sf, &eps)) {

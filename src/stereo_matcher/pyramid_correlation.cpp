@@ -211,8 +211,8 @@ Status PyramidCorrelationMatcher::DoMatch(const FrameState& frame, const StereoC
   const int n = static_cast<int>(left.features.size());
   const int chunks = TaskChunks(task_runner(), n, 16);
   std::vector<std::vector<StereoFeature>> parts(static_cast<std::size_t>(chunks));
-  task_runner().Run(chunks, [&](int c) {
-    for (int i = n * c / chunks; i < n * (c + 1) / chunks; ++i) {
+  RunChunks(task_runner(), n, chunks, [&](int c, int begin, int end) {
+    for (int i = begin; i < end; ++i) {
       StereoFeature sf;
       if (MatchFeature(frame, camera, F, left, i, &sf)) parts[static_cast<std::size_t>(c)].push_back(sf);
     }

@@ -132,11 +132,11 @@ class BriefTemporalTracker final : public Tracker {
     // number of chunks (integer costs).
     const int chunks = TaskChunks(task_runner(), np, 64);
     std::vector<ChunkBest> parts(static_cast<std::size_t>(chunks));
-    task_runner().Run(chunks, [&](int c) {
+    RunChunks(task_runner(), np, chunks, [&](int c, int begin, int end) {
       ChunkBest& part = parts[static_cast<std::size_t>(c)];
       part.best_i_for_j.assign(static_cast<std::size_t>(nc), -1);
       part.best_cost_for_j.assign(static_cast<std::size_t>(nc), kNone);
-      for (int i = np * c / chunks; i < np * (c + 1) / chunks; ++i) {
+      for (int i = begin; i < end; ++i) {
         SearchBox(prev, rows, i, cl[i], cr[i], half[i], &best_j[i], &best_cost[i],
                   &second_cost[i], &part);
       }

@@ -222,8 +222,8 @@ class PredictedCorrelationTracker final : public Tracker {
     const int n = static_cast<int>(prev.stereo.size());
     const int chunks = TaskChunks(task_runner(), n, 16);
     std::vector<std::vector<std::pair<int, Feature2D>>> parts(static_cast<std::size_t>(chunks));
-    task_runner().Run(chunks, [&](int c) {
-      for (int i = n * c / chunks; i < n * (c + 1) / chunks; ++i) {
+    RunChunks(task_runner(), n, chunks, [&](int c, int begin, int end) {
+      for (int i = begin; i < end; ++i) {
         Feature2D f;
         if (TrackOne(prev, curr, cam, T_curr_prev, S6, i, &f)) {
           parts[static_cast<std::size_t>(c)].emplace_back(i, f);
