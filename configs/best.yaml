@@ -64,7 +64,11 @@ stereo_matcher:
   # subpixel auto: when the corners come from pyramid level 1 (blur), the right
   # position is re-measured by a 15x15 patch (issue 12; sharp images: the
   # thesis, byte for byte).
-  options: { max_dy: 15, min_depth: 1.0, max_depth: 100.0, epipolar_threshold: 2.0, subpixel: auto }
+  # triangulation inhomogeneous (issue 17, not in the thesis): the corrected
+  # pair's DLT rows solved with w = 1, the same point as the thesis' SVD
+  # (relative difference <= 4e-11 on rectified pairs), brief_stereo 3.07 ->
+  # 2.26 ms per kitti-06 frame; kitti-06 t_err equal to 9 digits.
+  options: { max_dy: 15, min_depth: 1.0, max_depth: 100.0, epipolar_threshold: 2.0, subpixel: auto, triangulation: inhomogeneous }
 tracker:
   # Johansson 3.6 four-image BRIEF matching; box centred on the constant-velocity
   # prediction (use_prediction default); the box grows to 1 sigma of the

@@ -37,7 +37,11 @@ stereo_matcher:
   name: brief_stereo
   # subpixel auto (not in the thesis; issue 12): only when the corners come from
   # pyramid level 1 (blur); sharp images: the thesis, byte for byte.
-  options: { max_dy: 15, min_depth: 1.0, max_depth: 100.0, epipolar_threshold: 2.0, subpixel: auto }
+  # triangulation inhomogeneous (issue 17, not in the thesis): the corrected
+  # pair's DLT rows solved with w = 1, the same point as the thesis' SVD
+  # (relative difference <= 4e-11 on rectified pairs), brief_stereo 3.07 ->
+  # 2.26 ms per kitti-06 frame; kitti-06 t_err equal to 9 digits.
+  options: { max_dy: 15, min_depth: 1.0, max_depth: 100.0, epipolar_threshold: 2.0, subpixel: auto, triangulation: inhomogeneous }
 tracker:
   # The box grows with the prediction's uncertainty (issue 12, not in the
   # thesis): at least the thesis' 50 px, 1 sigma of the predicted pixel.

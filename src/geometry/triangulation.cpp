@@ -65,25 +65,57 @@ double EpipolarDistance(const Eigen::Matrix3d& F, const Eigen::Vector2d& x1,
   return std::abs(l.dot(Eigen::Vector3d(x2.x(), x2.y(), 1.0))) / n;
 }
 
-bool TriangulateDLT(const Eigen::Matrix<double, 3, 4>& P1, const Eigen::Matrix<double, 3, 4>& P2,
-                    const Eigen::Vector2d& x1, const Eigen::Vector2d& x2, Eigen::Vector3d* X) {
+namespace {
+
+// The rows of [x]x P of both views (eq. 3.19), each scaled to unit norm;
+// false when a row is zero or not finite.
+bool DltRows(const Eigen::Matrix<double, 3, 4>& P1, const Eigen::Matrix<double, 3, 4>& P2,
+             const Eigen::Vector2d& x1, const Eigen::Vector2d& x2, Eigen::Matrix4d* A) {
   // [x]x P X = 0 (eq. 3.18-3.19); rows 1 and 2 of [x]x P are x P3 - P1 and y P3 - P2
   // up to sign; the third is a combination of them.
-  Eigen::Matrix4d A;
-  A.row(0) = x1.x() * P1.row(2) - P1.row(0);
-  A.row(1) = x1.y() * P1.row(2) - P1.row(1);
-  A.row(2) = x2.x() * P2.row(2) - P2.row(0);
-  A.row(3) = x2.y() * P2.row(2) - P2.row(1);
+  A->row(0) = x1.x() * P1.row(2) - P1.row(0);
+  A->row(1) = x1.y() * P1.row(2) - P1.row(1);
+  A->row(2) = x2.x() * P2.row(2) - P2.row(0);
+  A->row(3) = x2.y() * P2.row(2) - P2.row(1);
   for (int i = 0; i < 4; ++i) {
-    const double n = A.row(i).norm();
+    const double n = A->row(i).norm();
     if (!(n > 0.0) || !std::isfinite(n)) return false;
-    A.row(i) /= n;
+    A->row(i) /= n;
   }
+  return true;
+}
+
+}  // namespace
+
+bool TriangulateDLT(const Eigen::Matrix<double, 3, 4>& P1, const Eigen::Matrix<double, 3, 4>& P2,
+                    const Eigen::Vector2d& x1, const Eigen::Vector2d& x2, Eigen::Vector3d* X) {
+  Eigen::Matrix4d A;
+  if (!DltRows(P1, P2, x1, x2, &A)) return false;
   Eigen::JacobiSVD<Eigen::Matrix4d> svd(A, Eigen::ComputeFullV);
   const Eigen::Vector4d h = svd.matrixV().col(3);
   if (!h.allFinite() || std::abs(h(3)) < 1e-12 * h.head<3>().norm()) return false;
   *X = h.head<3>() / h(3);
   return X->allFinite();
+}
+
+bool TriangulateDLTInhomogeneous(const Eigen::Matrix<double, 3, 4>& P1,
+                                 const Eigen::Matrix<double, 3, 4>& P2, const Eigen::Vector2d& x1,
+                                 const Eigen::Vector2d& x2, Eigen::Vector3d* X) {
+  Eigen::Matrix4d A;
+  if (!DltRows(P1, P2, x1, x2, &A)) return false;
+  // A [X; 1] = 0 in the least-squares sense: M X = -a, M = A's first three
+  // columns, a its last.
+  const Eigen::Matrix<double, 4, 3> M = A.leftCols<3>();
+  const Eigen::Matrix3d N = M.transpose() * M;
+  const Eigen::Vector3d b = -(M.transpose() * A.col(3));
+  const Eigen::LDLT<Eigen::Matrix3d> ldlt(N);
+  if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 1e-14 * N.trace())) {
+    return false;
+  }
+  const Eigen::Vector3d Y = ldlt.solve(b);
+  if (!Y.allFinite() || !(Y.norm() < 1e12)) return false;
+  *X = Y;
+  return true;
 }
 
 bool TriangulateMidpoint(const Eigen::Matrix<double, 3, 4>& P1,

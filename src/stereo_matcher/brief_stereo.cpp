@@ -290,7 +290,11 @@ class BriefStereoMatcherImpl final : public BriefStereoMatcher {
     copt.max_iterations = options_.correction_iterations;
     const OptimalCorrectionResult c = KanataniCorrection(ctx.F, fl.uv, fr.uv, copt);
     Eigen::Vector3d p;
-    if (!c.converged || !TriangulateDLT(ctx.Pl, ctx.Pr, c.x1, c.x2, &p) || !(p.z() > 0.0)) {
+    const bool triangulated =
+        c.converged && (options_.triangulation == "svd"
+                            ? TriangulateDLT(ctx.Pl, ctx.Pr, c.x1, c.x2, &p)
+                            : TriangulateDLTInhomogeneous(ctx.Pl, ctx.Pr, c.x1, c.x2, &p));
+    if (!triangulated || !(p.z() > 0.0)) {
       ++stats.rejected_triangulation;
       return false;
     }

@@ -3,6 +3,7 @@
 #include "vo/geometry/triangulation.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <random>
 
@@ -92,6 +93,46 @@ TEST(Triangulation, KanataniSatisfiesEpipolarConstraintAndBeatsMidpoint) {
               "optimal %.4f, midpoint %.4f px^2\n",
               med_opt, med_mid, repr_opt / n, repr_raw / n);
   EXPECT_LT(med_opt, med_mid);
+}
+
+// The inhomogeneous solve is the DLT's point for every corrected pair (the
+// rays meet), in the rectified rig and in a general second view, near and far;
+// it refuses what the DLT refuses.
+TEST(Triangulation, InhomogeneousEqualsDltOnCorrectedPairs) {
+  const StereoCamera cam = Kitti();
+  std::mt19937 rng(11);
+  std::normal_distribution<double> noise(0.0, 0.7);
+  std::uniform_real_distribution<double> ux(-1, 1), uz(1.0, 100.0);
+  double worst = 0.0;
+  for (const bool rectified : {true, false}) {
+    const auto P1 = cam.ProjectionLeft();
+    const auto P2 = rectified ? cam.ProjectionRight() : GeneralP2(cam.K());
+    const Eigen::Matrix3d F = rectified ? cam.FundamentalLeftRight() : FundamentalFromP(P1, P2);
+    for (int i = 0; i < 2000; ++i) {
+      const double z = uz(rng);
+      const Eigen::Vector3d X(ux(rng) * 0.7 * z, ux(rng) * 0.25 * z, z);
+      const Eigen::Vector2d x1 = Project(P1, X) + Eigen::Vector2d(noise(rng), noise(rng));
+      const Eigen::Vector2d x2 = Project(P2, X) + Eigen::Vector2d(noise(rng), noise(rng));
+      const OptimalCorrectionResult c = KanataniCorrection(F, x1, x2);
+      ASSERT_TRUE(c.converged);
+      Eigen::Vector3d a, b;
+      const bool ok_a = TriangulateDLT(P1, P2, c.x1, c.x2, &a);
+      const bool ok_b = TriangulateDLTInhomogeneous(P1, P2, c.x1, c.x2, &b);
+      ASSERT_EQ(ok_a, ok_b) << "point " << i;
+      if (!ok_a) continue;
+      worst = std::max(worst, (a - b).norm() / a.norm());
+    }
+    std::printf("%s: worst relative difference inhomogeneous vs svd %.3g\n",
+                rectified ? "rectified" : "general", worst);
+    EXPECT_LT(worst, rectified ? 1e-10 : 1e-6);
+    worst = 0.0;
+  }
+  // Parallel rays (zero disparity) and non-finite input: false, X untouched.
+  const auto Pl = cam.ProjectionLeft(), Pr = cam.ProjectionRight();
+  Eigen::Vector3d X(7, 7, 7);
+  EXPECT_FALSE(TriangulateDLTInhomogeneous(Pl, Pr, {300.0, 100.0}, {300.0, 100.0}, &X));
+  EXPECT_FALSE(TriangulateDLTInhomogeneous(Pl, Pr, {NAN, 100.0}, {290.0, 100.0}, &X));
+  EXPECT_EQ(X, Eigen::Vector3d(7, 7, 7));
 }
 
 TEST(Triangulation, RectifiedCorrectionAveragesRows) {

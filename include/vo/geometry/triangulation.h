@@ -51,6 +51,18 @@ double EpipolarDistance(const Eigen::Matrix3d& F, const Eigen::Vector2d& x1,
 bool TriangulateDLT(const Eigen::Matrix<double, 3, 4>& P1, const Eigen::Matrix<double, 3, 4>& P2,
                     const Eigen::Vector2d& x1, const Eigen::Vector2d& x2, Eigen::Vector3d* X);
 
+/// The same four unit rows solved with X = (x, y, z, 1) by least squares
+/// (Hartley & Zisserman 12.2, the "inhomogeneous method"; 3x3 normal
+/// equations). Not in the thesis: an exact equivalent of TriangulateDLT when
+/// the two rays meet (x1, x2 on each other's epipolar lines, e.g. after
+/// KanataniCorrection), at a fifteenth of its cost (docs/performance.md
+/// "Session 14"); for rays that miss each other the two minimise different
+/// algebraic errors. Returns false for non-finite input, a singular system
+/// (parallel rays) or a point beyond 1e12 of the origin.
+bool TriangulateDLTInhomogeneous(const Eigen::Matrix<double, 3, 4>& P1,
+                                 const Eigen::Matrix<double, 3, 4>& P2, const Eigen::Vector2d& x1,
+                                 const Eigen::Vector2d& x2, Eigen::Vector3d* X);
+
 /// The midpoint method (Johansson fig. 3.6a): midpoint of the shortest segment
 /// between the two back-projected rays. Returns false for parallel rays.
 bool TriangulateMidpoint(const Eigen::Matrix<double, 3, 4>& P1,

@@ -42,6 +42,11 @@ struct BriefStereoOptions {
   double pixel_sigma = 0.5;        ///< px, feature position standard deviation, > 0
   std::string covariance = "jacobian";  ///< "jacobian" | "expected_error"
   int correction_iterations = 10;  ///< Kanatani iterations cap, [1, 100]
+  /// How the corrected pair is triangulated (3.8.2): "svd", the thesis'
+  /// homogeneous DLT (TriangulateDLT), or "inhomogeneous", the same rows
+  /// solved with w = 1 (TriangulateDLTInhomogeneous): the same point for a
+  /// corrected pair (relative difference <= 1e-10 measured), ~15x cheaper.
+  std::string triangulation = "svd";
   /// Sub-pixel disparity (not in the thesis; an improvement): FAST corners
   /// sit on the pixel grid of their detection level, so a descriptor match
   /// knows the disparity to +-1 px at level 0 and +-2 px at level 1
@@ -71,6 +76,7 @@ struct BriefStereoOptions {
     v("pixel_sigma", pixel_sigma);
     v("covariance", covariance);
     v("correction_iterations", correction_iterations);
+    v("triangulation", triangulation);
     v("subpixel", subpixel);
     v("subpixel_window", subpixel_window);
     v("subpixel_search", subpixel_search);
@@ -87,6 +93,8 @@ struct BriefStereoOptions {
                 covariance);
     VO_VALIDATE(correction_iterations >= 1 && correction_iterations <= 100,
                 "correction_iterations", correction_iterations);
+    VO_VALIDATE(triangulation == "svd" || triangulation == "inhomogeneous", "triangulation",
+                triangulation);
     VO_VALIDATE(subpixel == "none" || subpixel == "patch" || subpixel == "auto", "subpixel",
                 subpixel);
     VO_VALIDATE(subpixel_window >= 3 && subpixel_window <= 41 && subpixel_window % 2 == 1,
