@@ -1,4 +1,4 @@
-// vo-bench-libs: vo_core vo_detector_brief
+// vo-bench-libs: vo_core vo_detector_brief vo_detector_gaussian_u8
 // Copyright (c) 2026 The vo authors. BSD-3-Clause.
 //
 // Our BRIEF (Johansson 3.5.1) vs OpenCV's ORB descriptor (rBRIEF) on the same

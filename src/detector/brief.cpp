@@ -10,6 +10,8 @@
 // * bit i = smoothed(p1_i) < smoothed(p2_i), packed LSB first into 32 bytes.
 #include "vo/descriptor/brief.h"
 
+#include "detector/gaussian_u8.h"
+
 #include <cmath>
 #include <cstring>
 #include <random>
@@ -67,8 +69,9 @@ Status BriefExtractor::Smooth(const cv::Mat& image, cv::Mat* smoothed) const {
   try {
     if (options_.smoothing_sigma > 0.0) {
       const int k = 2 * static_cast<int>(std::ceil(3.0 * options_.smoothing_sigma)) + 1;
-      cv::GaussianBlur(image, *smoothed, cv::Size(k, k), options_.smoothing_sigma,
-                       options_.smoothing_sigma, cv::BORDER_REFLECT_101);
+      // cv::GaussianBlur(..., BORDER_REFLECT_101) byte for byte, faster
+      // (detector/gaussian_u8.h).
+      internal::GaussianBlurU8::For(k, options_.smoothing_sigma).Apply(image, smoothed);
     } else {
       image.copyTo(*smoothed);
     }

@@ -1,4 +1,4 @@
-// vo-test-libs: vo_core vo_detector_fast_grid vo_detector_blur_measure vo_detector_brief
+// vo-test-libs: vo_core vo_detector_fast_grid vo_detector_blur_measure vo_detector_brief vo_detector_gaussian_u8
 // Copyright (c) 2026 The vo authors. BSD-3-Clause.
 //
 // The noise-corrected blur measure behind fast_grid's detect_level "auto"
@@ -14,6 +14,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "support/data_dir.h"
 #include "vo/detector/fast_grid.h"
 #include "vo/frame_state.h"
 
@@ -21,10 +22,7 @@ namespace vo {
 namespace internal {
 namespace {
 
-std::string DataDir() {
-  const char* env = std::getenv("VO_DATA_DIR");
-  return env ? std::string(env) : std::string(VO_SOURCE_DIR) + "/../shared/data";
-}
+std::string DataDir() { return testing::SharedDataDir(); }
 
 // `img` blurred by a Gaussian of `blur` px (0: none) plus white Gaussian noise
 // of `noise` grey levels, rounded to 8 bits, as vo_simulate's nuisances.

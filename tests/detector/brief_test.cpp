@@ -1,4 +1,4 @@
-// vo-test-libs: vo_core vo_detector_brief
+// vo-test-libs: vo_core vo_detector_brief vo_detector_gaussian_u8
 // Copyright (c) 2026 The vo authors. BSD-3-Clause.
 #include "vo/descriptor/brief.h"
 

@@ -1,4 +1,4 @@
-// vo-test-libs: vo_core vo_detector_fast_grid vo_detector_blur_measure vo_detector_brief
+// vo-test-libs: vo_core vo_detector_fast_grid vo_detector_blur_measure vo_detector_brief vo_detector_gaussian_u8
 // Copyright (c) 2026 The vo authors. BSD-3-Clause.
 #include "vo/detector/fast_grid.h"
 
@@ -10,6 +10,8 @@
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+
+#include "support/data_dir.h"
 
 namespace vo {
 namespace {
@@ -142,10 +144,7 @@ TEST(FastGrid, NoDescriptorModeCapsAndRejectsBadInput) {
   EXPECT_FALSE(MakeFastGridDetector(bad).ok());
 }
 
-std::string DataDir() {
-  const char* env = std::getenv("VO_DATA_DIR");
-  return env ? std::string(env) : std::string(VO_SOURCE_DIR) + "/../shared/data";
-}
+std::string DataDir() { return testing::SharedDataDir(); }
 
 TEST(FastGrid, KittiFrameCountAndSpread) {
   const std::string path = DataDir() + "/kitti-06-000-050/image_0/000000.png";

@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
+#include "support/data_dir.h"
 #include "vo/camera/cahv_rectifier.h"
 #include "vo/io/cahv_file.h"
 
@@ -17,10 +18,7 @@ namespace vo {
 namespace {
 namespace fs = std::filesystem;
 
-std::string DataDir() {
-  if (const char* d = std::getenv("VO_DATA_DIR")) return d;
-  return std::string(VO_SOURCE_DIR) + "/../shared/data";
-}
+std::string DataDir() { return testing::SharedDataDir(); }
 
 TEST(KittiRealData, Sequence06) {
   const std::string dir = DataDir() + "/kitti-06-000-050";

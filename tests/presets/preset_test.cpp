@@ -12,6 +12,7 @@
 
 #include <gtest/gtest.h>
 
+#include "support/data_dir.h"
 #include "support/presets.h"
 #include "vo/eval/metrics.h"
 #include "vo/io/kitti.h"
@@ -21,10 +22,7 @@
 namespace vo {
 namespace {
 
-std::string DataDir() {
-  const char* env = std::getenv("VO_DATA_DIR");
-  return env != nullptr ? std::string(env) : std::string(VO_SOURCE_DIR) + "/../shared/data";
-}
+std::string DataDir() { return testing::SharedDataDir(); }
 
 bool Exists(const std::string& p) {
   struct stat st {};

@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "robustness/fault_harness.h"
+#include "support/data_dir.h"
 #include "vo/io/kitti.h"
 
 namespace vo {
@@ -19,11 +20,7 @@ namespace {
 constexpr int kFrames = 16;  // ~0.8 m/frame: 12 m of road
 constexpr int kFault = 6;
 
-std::string DataDir() {
-  const char* env = std::getenv("VO_DATA_DIR");
-  return (env ? std::string(env) : std::string(VO_SOURCE_DIR) + "/../shared/data") +
-         "/kitti-06-000-050";
-}
+std::string DataDir() { return testing::SharedDataDir() + "/kitti-06-000-050"; }
 
 struct Data {
   bool ok = false;

@@ -1,4 +1,4 @@
-// vo-test-libs: vo_core vo_stereo_matcher_brief_stereo vo_geometry_triangulation vo_detector_fast_grid vo_detector_blur_measure vo_detector_brief vo_correlation
+// vo-test-libs: vo_core vo_stereo_matcher_brief_stereo vo_geometry_triangulation vo_detector_fast_grid vo_detector_blur_measure vo_detector_brief vo_detector_gaussian_u8 vo_correlation
 // Copyright (c) 2026 The vo authors. BSD-3-Clause.
 #include "vo/stereo_matcher/brief_stereo.h"
 
@@ -14,6 +14,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "support/data_dir.h"
 #include "support/texture.h"
 #include "vo/descriptor/brief.h"
 #include "vo/detector/fast_grid.h"
@@ -331,10 +332,7 @@ TEST(BriefStereo, InputErrors) {
   EXPECT_FALSE(MakeBriefStereoMatcher(o).ok());
 }
 
-std::string DataDir() {
-  const char* env = std::getenv("VO_DATA_DIR");
-  return env ? std::string(env) : std::string(VO_SOURCE_DIR) + "/../shared/data";
-}
+std::string DataDir() { return testing::SharedDataDir(); }
 
 bool ReadKittiCamera(const std::string& calib, int w, int h, StereoCamera* cam) {
   std::ifstream in(calib);

@@ -1,0 +1,149 @@
+// Copyright (c) 2026 The vo authors. BSD-3-Clause.
+#include "detector/gaussian_u8.h"
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <utility>
+
+#include <opencv2/imgproc.hpp>
+
+namespace vo {
+namespace internal {
+namespace {
+
+void CvBlur(const cv::Mat& src, cv::Mat* dst, int k, double sigma) {
+  cv::GaussianBlur(src, *dst, cv::Size(k, k), sigma, sigma, cv::BORDER_REFLECT_101);
+}
+
+// OpenCV's taps, read from its response to a vertical line of 255 in a
+// k x 3k image: out(x) = round(255 w_x 256 / 2^16) = w_x for every tap below
+// 128 (a larger tap is caught by the self-check). Empty when they do not sum
+// to 256.
+std::vector<int> ReadTaps(int k, double sigma) {
+  cv::Mat line(k, 3 * k, CV_8U, cv::Scalar(0));
+  line.col(k + k / 2).setTo(255);
+  cv::Mat out;
+  CvBlur(line, &out, k, sigma);
+  std::vector<int> w(static_cast<std::size_t>(k));
+  int sum = 0;
+  for (int i = 0; i < k; ++i) {
+    w[static_cast<std::size_t>(i)] = out.at<std::uint8_t>(k / 2, k + i);
+    sum += w[static_cast<std::size_t>(i)];
+  }
+  for (int i = 0; i < k / 2; ++i) {  // the symmetric form below needs symmetric taps
+    if (w[static_cast<std::size_t>(i)] != w[static_cast<std::size_t>(k - 1 - i)]) return {};
+  }
+  return sum == 256 ? w : std::vector<int>();
+}
+
+// BORDER_REFLECT_101 index of p in [0, n), n >= 1.
+int Reflect101(int p, int n) {
+  if (n == 1) return 0;
+  while (p < 0 || p >= n) {
+    if (p < 0) p = -p;
+    if (p >= n) p = 2 * n - 2 - p;
+  }
+  return p;
+}
+
+// The two passes over one output row: the vertical sum of the 2r + 1 source
+// rows into col[r .. r + w) (exact in 16 bits: <= 255 * 256), then the
+// horizontal sum into 32 bits and the final rounding. Integer arithmetic
+// only, so the AVX2 clone and the baseline give the same bytes.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__linux__)
+__attribute__((target_clones("avx2", "default")))
+#endif
+void BlurRow(const std::uint8_t* const* rows, const std::uint16_t* taps, int r, int w,
+             std::uint16_t* col, std::uint32_t* acc, std::uint8_t* out) {
+  std::uint16_t* __restrict c = col + r;
+  {
+    const std::uint8_t* __restrict m = rows[r];
+    const std::uint16_t t = taps[r];
+    for (int x = 0; x < w; ++x) c[x] = static_cast<std::uint16_t>(t * m[x]);
+  }
+  for (int j = 0; j < r; ++j) {
+    const std::uint8_t* __restrict a = rows[j];
+    const std::uint8_t* __restrict b = rows[2 * r - j];
+    const std::uint16_t t = taps[j];
+    for (int x = 0; x < w; ++x) {
+      c[x] = static_cast<std::uint16_t>(c[x] + t * static_cast<std::uint16_t>(a[x] + b[x]));
+    }
+  }
+  for (int i = 1; i <= r; ++i) {
+    c[-i] = c[Reflect101(-i, w)];
+    c[w - 1 + i] = c[Reflect101(w - 1 + i, w)];
+  }
+  std::uint32_t* __restrict s = acc;
+  {
+    const std::uint32_t t = taps[r];
+    for (int x = 0; x < w; ++x) s[x] = t * c[x];
+  }
+  for (int i = 1; i <= r; ++i) {
+    const std::uint16_t* __restrict lo = c - i;
+    const std::uint16_t* __restrict hi = c + i;
+    const std::uint32_t t = taps[r - i];
+    for (int x = 0; x < w; ++x) s[x] += t * (static_cast<std::uint32_t>(lo[x]) + hi[x]);
+  }
+  std::uint8_t* __restrict o = out;
+  for (int x = 0; x < w; ++x) {
+    const std::uint32_t v = (s[x] + 0x8000u) >> 16;
+    o[x] = static_cast<std::uint8_t>(v > 255u ? 255u : v);
+  }
+}
+
+}  // namespace
+
+GaussianBlurU8::GaussianBlurU8(int ksize, double sigma) : ksize_(ksize), sigma_(sigma) {
+  if (ksize < 3 || ksize % 2 == 0 || ksize > 63 || !(sigma > 0.0)) return;
+  taps_ = ReadTaps(ksize, sigma);
+  if (taps_.empty()) return;
+  // Self-check on noise and edges: every byte must equal OpenCV's.
+  cv::Mat test(2 * ksize + 7, 3 * ksize + 5, CV_8U);
+  cv::RNG rng(20261220);
+  rng.fill(test, cv::RNG::UNIFORM, 0, 256);
+  test(cv::Rect(0, 0, test.cols / 2, test.rows / 3)).setTo(255);
+  cv::Mat a, b;
+  CvBlur(test, &a, ksize_, sigma_);
+  ApplyOwn(test, &b);
+  exact_ = cv::countNonZero(a != b) == 0;
+}
+
+const GaussianBlurU8& GaussianBlurU8::For(int ksize, double sigma) {
+  static std::mutex mu;
+  static std::map<std::pair<int, double>, std::unique_ptr<GaussianBlurU8>> kernels;
+  const std::lock_guard<std::mutex> lock(mu);
+  std::unique_ptr<GaussianBlurU8>& k = kernels[{ksize, sigma}];
+  if (!k) k = std::make_unique<GaussianBlurU8>(ksize, sigma);
+  return *k;
+}
+
+void GaussianBlurU8::Apply(const cv::Mat& src, cv::Mat* dst) const {
+  // A submatrix: OpenCV reads the parent's pixels beyond the ROI instead of
+  // reflecting, so it is left to OpenCV.
+  if (exact_ && src.type() == CV_8UC1 && !src.isSubmatrix() && src.rows >= ksize_ &&
+      src.cols >= ksize_ && dst != nullptr && dst->data != src.data) {
+    ApplyOwn(src, dst);
+  } else {
+    CvBlur(src, dst, ksize_, sigma_);
+  }
+}
+
+void GaussianBlurU8::ApplyOwn(const cv::Mat& src, cv::Mat* dst) const {
+  const int r = ksize_ / 2, w = src.cols, h = src.rows;
+  dst->create(h, w, CV_8UC1);
+  std::vector<std::uint16_t> taps(taps_.begin(), taps_.end());
+  std::vector<std::uint16_t> col(static_cast<std::size_t>(w + 2 * r));
+  std::vector<std::uint32_t> acc(static_cast<std::size_t>(w));
+  std::vector<const std::uint8_t*> rows(static_cast<std::size_t>(ksize_));
+  for (int y = 0; y < h; ++y) {
+    for (int j = 0; j < ksize_; ++j) {
+      rows[static_cast<std::size_t>(j)] = src.ptr<std::uint8_t>(Reflect101(y + j - r, h));
+    }
+    BlurRow(rows.data(), taps.data(), r, w, col.data(), acc.data(), dst->ptr<std::uint8_t>(y));
+  }
+}
+
+}  // namespace internal
+}  // namespace vo
