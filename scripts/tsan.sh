@@ -17,10 +17,12 @@ cmake -S . -B build-tsan -DVO_TSAN=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
   -DVO_BUILD_EXAMPLES=OFF -DVO_BUILD_BENCHMARKS=OFF -DVO_BUILD_PYTHON=OFF >/dev/null
 # The brief_stereo and brief_temporal unit tests (their chunked-equals-serial
-# cases) are not here: under TSan those two executables crash with SIGSEGV
-# already when gtest lists their tests (session 13, not investigated); the
-# determinism test covers the same chunk loops inside every preset.
+# cases) link the detector's objects into the executable; until session 14
+# those carried target_clones ifuncs, whose resolvers run before the TSan
+# runtime starts and crashed both executables with SIGSEGV at start-up
+# (google/sanitizers#342); the CPU dispatch is now a function pointer.
 existing="vo_core_parallel_test vo_robustness_determinism_test vo_contract_builtin_conformance_test"
+existing="$existing vo_stereo_matcher_brief_stereo_test vo_tracker_brief_temporal_test"
 # shellcheck disable=SC2086
 flock /tmp/vo-build.lock cmake --build build-tsan -j2 --target vo $existing
 export TSAN_OPTIONS=${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1}

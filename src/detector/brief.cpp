@@ -166,14 +166,11 @@ int HammingDistance(const std::uint8_t* a, const std::uint8_t* b) {
   return d;
 }
 
-// The portable x86-64 baseline has no POPCNT instruction, so GCC/Clang would
-// emit a bit-twiddling popcount; target_clones adds a POPCNT version chosen at
-// load time (ifunc) when the CPU has it. Same result either way.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__linux__)
-__attribute__((target_clones("popcnt", "default")))
-#endif
-void HammingDistances(const std::uint8_t* query, const std::uint8_t* const* rows, int n,
-                      int* out) {
+namespace {
+
+// The distances of one query to n rows (256 bits each).
+inline __attribute__((always_inline)) void HammingDistancesBody(
+    const std::uint8_t* query, const std::uint8_t* const* rows, int n, int* out) {
   std::uint64_t q[4];
   std::memcpy(q, query, sizeof(q));
   for (int k = 0; k < n; ++k) {
@@ -182,6 +179,41 @@ void HammingDistances(const std::uint8_t* query, const std::uint8_t* const* rows
     out[k] = __builtin_popcountll(q[0] ^ y[0]) + __builtin_popcountll(q[1] ^ y[1]) +
              __builtin_popcountll(q[2] ^ y[2]) + __builtin_popcountll(q[3] ^ y[3]);
   }
+}
+
+using HammingFn = void (*)(const std::uint8_t*, const std::uint8_t* const*, int, int*);
+
+void HammingDistancesPortable(const std::uint8_t* query, const std::uint8_t* const* rows, int n,
+                              int* out) {
+  HammingDistancesBody(query, rows, n, out);
+}
+
+// The portable x86-64 baseline has no POPCNT instruction, so the compiler
+// emits a bit-twiddling popcount; a POPCNT build of the same loop is chosen
+// at the first call when the CPU has it (a function pointer, not an ifunc:
+// an ifunc resolver runs before the sanitizer runtimes start and crashed the
+// ThreadSanitizer test builds, google/sanitizers#342). Same result either way.
+#if defined(__x86_64__) && defined(__GNUC__)
+__attribute__((target("popcnt"))) void HammingDistancesPopcnt(const std::uint8_t* query,
+                                                               const std::uint8_t* const* rows,
+                                                               int n, int* out) {
+  HammingDistancesBody(query, rows, n, out);
+}
+
+HammingFn PickHamming() {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("popcnt") ? &HammingDistancesPopcnt : &HammingDistancesPortable;
+}
+#else
+HammingFn PickHamming() { return &HammingDistancesPortable; }
+#endif
+
+}  // namespace
+
+void HammingDistances(const std::uint8_t* query, const std::uint8_t* const* rows, int n,
+                      int* out) {
+  static const HammingFn fn = PickHamming();
+  fn(query, rows, n, out);
 }
 
 }  // namespace vo

@@ -51,12 +51,11 @@ int Reflect101(int p, int n) {
 // The two passes over one output row: the vertical sum of the 2r + 1 source
 // rows into col[r .. r + w) (exact in 16 bits: <= 255 * 256), then the
 // horizontal sum into 32 bits and the final rounding. Integer arithmetic
-// only, so the AVX2 clone and the baseline give the same bytes.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__linux__)
-__attribute__((target_clones("avx2", "default")))
-#endif
-void BlurRow(const std::uint8_t* const* rows, const std::uint16_t* taps, int r, int w,
-             std::uint16_t* col, std::uint32_t* acc, std::uint8_t* out) {
+// only, so the AVX2 build and the baseline give the same bytes.
+inline __attribute__((always_inline)) void BlurRowBody(const std::uint8_t* const* rows,
+                                                       const std::uint16_t* taps, int r, int w,
+                                                       std::uint16_t* col, std::uint32_t* acc,
+                                                       std::uint8_t* out) {
   std::uint16_t* __restrict c = col + r;
   {
     const std::uint8_t* __restrict m = rows[r];
@@ -91,6 +90,39 @@ void BlurRow(const std::uint8_t* const* rows, const std::uint16_t* taps, int r, 
     const std::uint32_t v = (s[x] + 0x8000u) >> 16;
     o[x] = static_cast<std::uint8_t>(v > 255u ? 255u : v);
   }
+}
+
+using BlurRowFn = void (*)(const std::uint8_t* const*, const std::uint16_t*, int, int,
+                           std::uint16_t*, std::uint32_t*, std::uint8_t*);
+
+void BlurRowPortable(const std::uint8_t* const* rows, const std::uint16_t* taps, int r, int w,
+                     std::uint16_t* col, std::uint32_t* acc, std::uint8_t* out) {
+  BlurRowBody(rows, taps, r, w, col, acc, out);
+}
+
+// An AVX2 build of the same loops, chosen at the first call when the CPU has
+// it (a function pointer, not target_clones' ifunc, whose resolver runs
+// before the sanitizer runtimes start: google/sanitizers#342).
+#if defined(__x86_64__) && defined(__GNUC__)
+__attribute__((target("avx2"))) void BlurRowAvx2(const std::uint8_t* const* rows,
+                                                  const std::uint16_t* taps, int r, int w,
+                                                  std::uint16_t* col, std::uint32_t* acc,
+                                                  std::uint8_t* out) {
+  BlurRowBody(rows, taps, r, w, col, acc, out);
+}
+
+BlurRowFn PickBlurRow() {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2") ? &BlurRowAvx2 : &BlurRowPortable;
+}
+#else
+BlurRowFn PickBlurRow() { return &BlurRowPortable; }
+#endif
+
+void BlurRow(const std::uint8_t* const* rows, const std::uint16_t* taps, int r, int w,
+             std::uint16_t* col, std::uint32_t* acc, std::uint8_t* out) {
+  static const BlurRowFn fn = PickBlurRow();
+  fn(rows, taps, r, w, col, acc, out);
 }
 
 }  // namespace
