@@ -1,8 +1,8 @@
 # Johansson (LiU 2012) front end: adaptive-grid FAST + BRIEF in all four
 # images, box-constrained matching in space and time, F verification
 # (calibration F for left/right; RANSAC F over the four image pairs in time),
-# Kanatani correction + SVD triangulation. Thesis-faithful but for the issue-12
-# options marked below. The thesis' motion fit, LM on Euler angles and t over
+# Kanatani correction + linear (DLT) triangulation. Thesis-faithful but for the
+# issue-12 options and the issue-17 triangulation solve marked below. The thesis' motion fit, LM on Euler angles and t over
 # the fixed 3-D clouds (lm_cloud), is replaced since session 11 by ml's
 # two-frame bundle adjustment (motion_solvers below, with the figures); the
 # faithful pipeline is lm_cloud residual "3d" with ransac_f alone (kitti-06

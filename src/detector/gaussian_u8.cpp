@@ -1,6 +1,7 @@
 // Copyright (c) 2026 The vo authors. BSD-3-Clause.
 #include "detector/gaussian_u8.h"
 
+#include <cmath>
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -18,9 +19,9 @@ void CvBlur(const cv::Mat& src, cv::Mat* dst, int k, double sigma) {
 }
 
 // OpenCV's taps, read from its response to a vertical line of 255 in a
-// k x 3k image: out(x) = round(255 w_x 256 / 2^16) = w_x for every tap below
-// 128 (a larger tap is caught by the self-check). Empty when they do not sum
-// to 256.
+// k x 3k image: out(x) = round(255 w_x 256 / 2^16) = round(w_x - w_x / 256),
+// which is w_x for every tap up to 128; a larger tap reads one less, and the
+// sum then misses 256. Empty when the taps do not sum to 256.
 std::vector<int> ReadTaps(int k, double sigma) {
   cv::Mat line(k, 3 * k, CV_8U, cv::Scalar(0));
   line.col(k + k / 2).setTo(255);
@@ -128,34 +129,45 @@ void BlurRow(const std::uint8_t* const* rows, const std::uint16_t* taps, int r, 
 }  // namespace
 
 GaussianBlurU8::GaussianBlurU8(int ksize, double sigma) : ksize_(ksize), sigma_(sigma) {
-  if (ksize < 3 || ksize % 2 == 0 || ksize > 63 || !(sigma > 0.0)) return;
+  if (ksize < 3 || ksize % 2 == 0 || ksize > 63 || !(sigma > 0.0 && std::isfinite(sigma))) return;
   taps_ = ReadTaps(ksize, sigma);
   if (taps_.empty()) return;
-  // Self-check on noise and edges: every byte must equal OpenCV's.
-  cv::Mat test(2 * ksize + 7, 3 * ksize + 5, CV_8U);
+  // Self-check on noise and edges, every byte equal to OpenCV's, at widths
+  // below and above OpenCV's vector blocks (and a kitti-06 width): a
+  // difference anywhere leaves every call to OpenCV.
+  exact_ = true;
   cv::RNG rng(20261220);
-  rng.fill(test, cv::RNG::UNIFORM, 0, 256);
-  test(cv::Rect(0, 0, test.cols / 2, test.rows / 3)).setTo(255);
-  cv::Mat a, b;
-  CvBlur(test, &a, ksize_, sigma_);
-  ApplyOwn(test, &b);
-  exact_ = cv::countNonZero(a != b) == 0;
+  for (const cv::Size size : {cv::Size(3 * ksize + 5, 2 * ksize + 7), cv::Size(300 + ksize, 40),
+                              cv::Size(1241, 2 * ksize + 3)}) {
+    cv::Mat test(size, CV_8U);
+    rng.fill(test, cv::RNG::UNIFORM, 0, 256);
+    test(cv::Rect(0, 0, test.cols / 2, test.rows / 3)).setTo(255);
+    test(cv::Rect(test.cols / 2, test.rows / 2, test.cols / 4, test.rows / 2)).setTo(0);
+    cv::Mat a, b;
+    CvBlur(test, &a, ksize_, sigma_);
+    ApplyOwn(test, &b);
+    if (cv::countNonZero(a != b) != 0) exact_ = false;
+  }
 }
 
 const GaussianBlurU8& GaussianBlurU8::For(int ksize, double sigma) {
   static std::mutex mu;
   static std::map<std::pair<int, double>, std::unique_ptr<GaussianBlurU8>> kernels;
   const std::lock_guard<std::mutex> lock(mu);
-  std::unique_ptr<GaussianBlurU8>& k = kernels[{ksize, sigma}];
+  // A NaN would break the map's ordering: every non-positive-number sigma
+  // shares one key (its kernel is not exact: the constructor checks sigma).
+  const double key = sigma > 0.0 && std::isfinite(sigma) ? sigma : -1.0;
+  std::unique_ptr<GaussianBlurU8>& k = kernels[{ksize, key}];
   if (!k) k = std::make_unique<GaussianBlurU8>(ksize, sigma);
   return *k;
 }
 
 void GaussianBlurU8::Apply(const cv::Mat& src, cv::Mat* dst) const {
+  if (dst == nullptr) return;
   // A submatrix: OpenCV reads the parent's pixels beyond the ROI instead of
   // reflecting, so it is left to OpenCV.
   if (exact_ && src.type() == CV_8UC1 && !src.isSubmatrix() && src.rows >= ksize_ &&
-      src.cols >= ksize_ && dst != nullptr && dst->data != src.data) {
+      src.cols >= ksize_ && dst->data != src.data) {
     ApplyOwn(src, dst);
   } else {
     CvBlur(src, dst, ksize_, sigma_);

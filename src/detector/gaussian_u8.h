@@ -29,15 +29,18 @@ class GaussianBlurU8 {
   GaussianBlurU8(int ksize, double sigma);
 
   /// The kernel for (ksize, sigma), made once per process and shared
-  /// (thread-safe).
+  /// (thread-safe); a sigma that is not a positive number gets a kernel that
+  /// always calls OpenCV.
   static const GaussianBlurU8& For(int ksize, double sigma);
 
   /// True when the own filter reproduces cv::GaussianBlur (the self-check).
   bool exact() const { return exact_; }
   const std::vector<int>& taps() const { return taps_; }
 
-  /// dst = the blurred src (CV_8UC1, non-empty); dst may not alias src.
-  /// Throws what cv::GaussianBlur throws (the fallback).
+  /// *dst = the blurred src (CV_8UC1, non-empty). In place (dst holding
+  /// src's data) goes to OpenCV; a dst that partly overlaps src is undefined,
+  /// as for OpenCV. A null dst does nothing. Throws what cv::GaussianBlur
+  /// throws (the fallback).
   void Apply(const cv::Mat& src, cv::Mat* dst) const;
 
  private:

@@ -7,9 +7,11 @@
 #include "detector/gaussian_u8.h"
 
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -76,6 +78,25 @@ TEST(GaussianBlurU8, EqualsOpenCvOnNoiseEdgesSizesAndRois) {
       }
     }
   }
+}
+
+// Rows with padding (external data, step > width): not a submatrix, so the
+// own filter runs; OpenCV reflects at the image's edges as for any Mat.
+TEST(GaussianBlurU8, EqualsOpenCvOnPaddedRowsOfExternalData) {
+  const int w = 301, h = 57, step = 320;
+  std::vector<std::uint8_t> buf(static_cast<std::size_t>(step * h));
+  cv::RNG rng(9);
+  for (auto& b : buf) b = static_cast<std::uint8_t>(rng.uniform(0, 256));
+  const cv::Mat img(h, w, CV_8U, buf.data(), step);
+  ASSERT_FALSE(img.isContinuous());
+  ASSERT_FALSE(img.isSubmatrix());
+  EXPECT_EQ(Differences(img, 2.0), 0);
+}
+
+TEST(GaussianBlurU8, ANonPositiveSigmaFallsBackToOpenCv) {
+  EXPECT_FALSE(GaussianBlurU8::For(13, 0.0).exact());
+  EXPECT_FALSE(GaussianBlurU8::For(13, NAN).exact());
+  EXPECT_FALSE(GaussianBlurU8::For(13, -2.0).exact());
 }
 
 TEST(GaussianBlurU8, InPlaceFallsBackAndStaysCorrect) {

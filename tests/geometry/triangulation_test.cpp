@@ -96,8 +96,8 @@ TEST(Triangulation, KanataniSatisfiesEpipolarConstraintAndBeatsMidpoint) {
 }
 
 // The inhomogeneous solve is the DLT's point for every corrected pair (the
-// rays meet), in the rectified rig and in a general second view, near and far;
-// it refuses what the DLT refuses.
+// rays meet) at 1-100 m (the presets' depth range), in the rectified rig and
+// in a general second view; degenerate input is refused.
 TEST(Triangulation, InhomogeneousEqualsDltOnCorrectedPairs) {
   const StereoCamera cam = Kitti();
   std::mt19937 rng(11);
@@ -132,7 +132,12 @@ TEST(Triangulation, InhomogeneousEqualsDltOnCorrectedPairs) {
   Eigen::Vector3d X(7, 7, 7);
   EXPECT_FALSE(TriangulateDLTInhomogeneous(Pl, Pr, {300.0, 100.0}, {300.0, 100.0}, &X));
   EXPECT_FALSE(TriangulateDLTInhomogeneous(Pl, Pr, {NAN, 100.0}, {290.0, 100.0}, &X));
+  EXPECT_FALSE(TriangulateDLTInhomogeneous(Pl, Pr, {INFINITY, 100.0}, {290.0, 100.0}, &X));
+  // Nearly parallel: 1e-6 px of disparity (~4e8 m). The SVD still answers.
+  EXPECT_FALSE(TriangulateDLTInhomogeneous(Pl, Pr, {300.0, 100.0}, {300.0 - 1e-6, 100.0}, &X));
   EXPECT_EQ(X, Eigen::Vector3d(7, 7, 7));
+  Eigen::Vector3d far;
+  EXPECT_TRUE(TriangulateDLT(Pl, Pr, {300.0, 100.0}, {300.0 - 1e-6, 100.0}, &far));
 }
 
 TEST(Triangulation, RectifiedCorrectionAveragesRows) {

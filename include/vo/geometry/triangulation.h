@@ -53,12 +53,16 @@ bool TriangulateDLT(const Eigen::Matrix<double, 3, 4>& P1, const Eigen::Matrix<d
 
 /// The same four unit rows solved with X = (x, y, z, 1) by least squares
 /// (Hartley & Zisserman 12.2, the "inhomogeneous method"; 3x3 normal
-/// equations). Not in the thesis: an exact equivalent of TriangulateDLT when
+/// equations). Not in the thesis: TriangulateDLT's point, to rounding, when
 /// the two rays meet (x1, x2 on each other's epipolar lines, e.g. after
 /// KanataniCorrection), at a fifteenth of its cost (docs/performance.md
-/// "Session 14"); for rays that miss each other the two minimise different
-/// algebraic errors. Returns false for non-finite input, a singular system
-/// (parallel rays) or a point beyond 1e12 of the origin.
+/// "Session 14"). The normal equations square the conditioning, so the
+/// difference grows with the square of the depth: 4e-11 relative at 100 m on
+/// KITTI's rig (the presets' max_depth), ~4e-9 at 1 km. For rays that miss
+/// each other the two minimise different algebraic errors. Returns false for
+/// non-finite input, (nearly) parallel rays, which it refuses far earlier than
+/// TriangulateDLT (on KITTI's rig below ~2e-4 px of disparity, ~2000 km; the
+/// SVD answers out to ~1e12), and a point beyond 1e12 of the origin.
 bool TriangulateDLTInhomogeneous(const Eigen::Matrix<double, 3, 4>& P1,
                                  const Eigen::Matrix<double, 3, 4>& P2, const Eigen::Vector2d& x1,
                                  const Eigen::Vector2d& x2, Eigen::Vector3d* X);
