@@ -22,12 +22,12 @@ void CvBlur(const cv::Mat& src, cv::Mat* dst, int k, double sigma) {
 // k x 3k image: out(x) = round(255 w_x 256 / 2^16) = round(w_x - w_x / 256),
 // which is w_x for every tap up to 128; a larger tap reads one less, and the
 // sum then misses 256. Empty when the taps do not sum to 256.
-std::vector<int> ReadTaps(int k, double sigma) {
+std::vector<std::uint16_t> ReadTaps(int k, double sigma) {
   cv::Mat line(k, 3 * k, CV_8U, cv::Scalar(0));
   line.col(k + k / 2).setTo(255);
   cv::Mat out;
   CvBlur(line, &out, k, sigma);
-  std::vector<int> w(static_cast<std::size_t>(k));
+  std::vector<std::uint16_t> w(static_cast<std::size_t>(k));
   int sum = 0;
   for (int i = 0; i < k; ++i) {
     w[static_cast<std::size_t>(i)] = out.at<std::uint8_t>(k / 2, k + i);
@@ -36,7 +36,7 @@ std::vector<int> ReadTaps(int k, double sigma) {
   for (int i = 0; i < k / 2; ++i) {  // the symmetric form below needs symmetric taps
     if (w[static_cast<std::size_t>(i)] != w[static_cast<std::size_t>(k - 1 - i)]) return {};
   }
-  return sum == 256 ? w : std::vector<int>();
+  return sum == 256 ? w : std::vector<std::uint16_t>();
 }
 
 // BORDER_REFLECT_101 index of p in [0, n), n >= 1.
@@ -177,7 +177,6 @@ void GaussianBlurU8::Apply(const cv::Mat& src, cv::Mat* dst) const {
 void GaussianBlurU8::ApplyOwn(const cv::Mat& src, cv::Mat* dst) const {
   const int r = ksize_ / 2, w = src.cols, h = src.rows;
   dst->create(h, w, CV_8UC1);
-  std::vector<std::uint16_t> taps(taps_.begin(), taps_.end());
   std::vector<std::uint16_t> col(static_cast<std::size_t>(w + 2 * r));
   std::vector<std::uint32_t> acc(static_cast<std::size_t>(w));
   std::vector<const std::uint8_t*> rows(static_cast<std::size_t>(ksize_));
@@ -185,7 +184,7 @@ void GaussianBlurU8::ApplyOwn(const cv::Mat& src, cv::Mat* dst) const {
     for (int j = 0; j < ksize_; ++j) {
       rows[static_cast<std::size_t>(j)] = src.ptr<std::uint8_t>(Reflect101(y + j - r, h));
     }
-    BlurRow(rows.data(), taps.data(), r, w, col.data(), acc.data(), dst->ptr<std::uint8_t>(y));
+    BlurRow(rows.data(), taps_.data(), r, w, col.data(), acc.data(), dst->ptr<std::uint8_t>(y));
   }
 }
 

@@ -16,6 +16,7 @@
 // and an in-place call are left to cv::GaussianBlur.
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -35,7 +36,7 @@ class GaussianBlurU8 {
 
   /// True when the own filter reproduces cv::GaussianBlur (the self-check).
   bool exact() const { return exact_; }
-  const std::vector<int>& taps() const { return taps_; }
+  const std::vector<std::uint16_t>& taps() const { return taps_; }
 
   /// *dst = the blurred src (CV_8UC1, non-empty). In place (dst holding
   /// src's data) goes to OpenCV; a dst that partly overlaps src is undefined,
@@ -48,7 +49,7 @@ class GaussianBlurU8 {
 
   int ksize_;
   double sigma_;
-  std::vector<int> taps_;
+  std::vector<std::uint16_t> taps_;
   bool exact_ = false;
 };
 

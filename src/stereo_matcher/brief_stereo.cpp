@@ -116,7 +116,9 @@ struct Best {
 
 class BriefStereoMatcherImpl final : public BriefStereoMatcher {
  public:
-  explicit BriefStereoMatcherImpl(const BriefStereoOptions& o) : options_(o) {}
+  explicit BriefStereoMatcherImpl(const BriefStereoOptions& o)
+      : options_(o),
+        triangulate_(o.triangulation == "svd" ? &TriangulateDLT : &TriangulateDLTInhomogeneous) {}
   std::string name() const override { return "brief_stereo"; }
   void WriteOptions(cv::FileStorage* fs) const override { vo::WriteOptions(options_, fs); }
   bool NeedsRightFeatures() const override { return true; }
@@ -290,11 +292,7 @@ class BriefStereoMatcherImpl final : public BriefStereoMatcher {
     copt.max_iterations = options_.correction_iterations;
     const OptimalCorrectionResult c = KanataniCorrection(ctx.F, fl.uv, fr.uv, copt);
     Eigen::Vector3d p;
-    const bool triangulated =
-        c.converged && (options_.triangulation == "svd"
-                            ? TriangulateDLT(ctx.Pl, ctx.Pr, c.x1, c.x2, &p)
-                            : TriangulateDLTInhomogeneous(ctx.Pl, ctx.Pr, c.x1, c.x2, &p));
-    if (!triangulated || !(p.z() > 0.0)) {
+    if (!c.converged || !triangulate_(ctx.Pl, ctx.Pr, c.x1, c.x2, &p) || !(p.z() > 0.0)) {
       ++stats.rejected_triangulation;
       return false;
     }
@@ -326,6 +324,9 @@ class BriefStereoMatcherImpl final : public BriefStereoMatcher {
   }
 
   BriefStereoOptions options_;
+  // options_.triangulation, chosen once: TriangulateDLT or its inhomogeneous solve.
+  bool (*triangulate_)(const Eigen::Matrix<double, 3, 4>&, const Eigen::Matrix<double, 3, 4>&,
+                       const Eigen::Vector2d&, const Eigen::Vector2d&, Eigen::Vector3d*);
   BriefStereoStats stats_;
   std::vector<double> errors_;
 };
