@@ -56,7 +56,10 @@ detector:
   # detect_level -1: level 1 under heavy blur (fast_grid.h; sharp images stay
   # at level 0 byte for byte). kitti-06 3 px blur + 4 DN + 15 % gain: 3.71 %
   # and 11 failed frames -> 1.75 %, 0 failed (docs/results.md "Session 6").
-  options: { grid_rows: 4, grid_cols: 8, target_per_cell: 40, max_per_cell: 80, descriptor: brief, detect_level: -1 }
+  # settle_first_frame (not in the thesis; issue 12): starved cells of the first
+  # frame lower their threshold until filled, instead of one step per frame
+  # (town_nuisance started with 19-44 corners). docs/results.md "Session 15".
+  options: { grid_rows: 4, grid_cols: 8, target_per_cell: 40, max_per_cell: 80, descriptor: brief, detect_level: -1, settle_first_frame: true }
 stereo_matcher:
   # Johansson 3.6-3.8 (box + ratio + left-right + calibrated-F check, Kanatani
   # correction, DLT). max_depth 100 m as in johansson.yaml.

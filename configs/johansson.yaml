@@ -32,7 +32,10 @@ detector:
   # oversampled (3 px blur); sharp images stay at level 0, byte for byte
   # (kitti-06 and the clean scenarios unchanged). kitti-06 with 3 px blur +
   # 4 DN + 15 % gain: 2.86 -> 1.17 % (docs/results.md "Session 6").
-  options: { grid_rows: 4, grid_cols: 8, target_per_cell: 25, descriptor: brief, detect_level: -1 }
+  # settle_first_frame (not in the thesis; issue 12): starved cells of the first
+  # frame lower their threshold until filled, instead of one step per frame
+  # (town_nuisance started with 19-44 corners). docs/results.md "Session 15".
+  options: { grid_rows: 4, grid_cols: 8, target_per_cell: 25, descriptor: brief, detect_level: -1, settle_first_frame: true }
 stereo_matcher:
   name: brief_stereo
   # subpixel auto (not in the thesis; issue 12): only when the corners come from

@@ -77,6 +77,7 @@ class FastGridDetectorImpl final : public FastGridDetector {
       s.size = cv::Size();
       s.thresholds.assign(options_.grid_rows * options_.grid_cols, options_.initial_threshold);
       s.counts.clear();
+      s.adapted = false;
     }
   }
 
@@ -94,6 +95,7 @@ class FastGridDetectorImpl final : public FastGridDetector {
     cv::Size size;
     std::vector<double> thresholds;
     std::vector<int> counts;
+    bool adapted = false;  // a frame has been detected since Reset / the size change
     cv::Mat brief_smoothed;  // BRIEF's smoothed image, its buffer kept between frames
   };
 
@@ -168,6 +170,51 @@ class FastGridDetectorImpl final : public FastGridDetector {
     return status[1];
   }
 
+  static constexpr int kMaxSettlePasses = 64;
+
+  // cv::FAST in the sub-frame [x0, x1) x [y0, y1) of `image` at threshold
+  // `thr`; keeps the detections whose centre lies inside it (the margin only
+  // lets FAST and its NMS see across cell edges).
+  Status DetectInCell(const cv::Mat& image, int x0, int x1, int y0, int y1, int thr,
+                      std::vector<cv::KeyPoint>* kps, std::vector<Feature2D>* out) const {
+    constexpr int kMargin = 4;  // FAST skips 3 px at ROI edges; +1 for the 3x3 NMS
+    const cv::Rect roi =
+        cv::Rect(x0 - kMargin, y0 - kMargin, x1 - x0 + 2 * kMargin, y1 - y0 + 2 * kMargin) &
+        cv::Rect(0, 0, image.cols, image.rows);
+    kps->clear();
+    out->clear();
+    try {
+      cv::FAST(image(roi), *kps, thr, options_.nonmax_suppression,
+               static_cast<cv::FastFeatureDetector::DetectorType>(FastType()));
+    } catch (const cv::Exception& e) {
+      return InternalError(std::string("fast_grid: cv::FAST failed: ") + e.what());
+    }
+    for (const cv::KeyPoint& kp : *kps) {
+      const double u = kp.pt.x + roi.x, v = kp.pt.y + roi.y;
+      if (u < x0 || u >= x1 || v < y0 || v >= y1) continue;
+      Feature2D f;
+      f.uv = Eigen::Vector2d(u, v);
+      f.score = kp.response;
+      out->push_back(f);
+    }
+    return OkStatus();
+  }
+
+  // Threshold adaptation toward the target (Johansson 2.4) from a cell's raw
+  // FAST count n, independent of retention, so it tracks the image contrast.
+  // Returns -1 / +1 when the threshold went down / up, 0 when it stayed.
+  int AdaptThreshold(int n, double* t) const {
+    const double target = options_.target_per_cell;
+    const double before = *t;
+    if (n > target * (1.0 + options_.adapt_tolerance)) {
+      *t *= options_.adapt_factor;
+    } else if (n < target * (1.0 - options_.adapt_tolerance)) {
+      *t /= options_.adapt_factor;
+    }
+    *t = std::min<double>(options_.max_threshold, std::max<double>(options_.min_threshold, *t));
+    return *t < before ? -1 : (*t > before ? 1 : 0);
+  }
+
   // Reads level_ and writes only `side`'s state.
   Status DetectAtChosenLevel(const std::vector<cv::Mat>& pyramid, ImageSide side,
                              const std::vector<Feature2D>& retained_level0, FeatureSet* out) {
@@ -182,7 +229,10 @@ class FastGridDetectorImpl final : public FastGridDetector {
     if (st.size != image.size()) {  // new sequence geometry: restart adaptation
       st.size = image.size();
       st.thresholds.assign(options_.grid_rows * options_.grid_cols, options_.initial_threshold);
+      st.adapted = false;
     }
+    const bool settle = options_.settle_first_frame && !st.adapted;
+    st.adapted = true;
     const int B = std::max(options_.border, brief_ ? brief_->border() : 0);
     const int x_lo = B, x_hi = image.cols - B;  // valid centres: [lo, hi)
     const int y_lo = B, y_hi = image.rows - B;
@@ -193,7 +243,6 @@ class FastGridDetectorImpl final : public FastGridDetector {
     const RetainedIndex index(retained, options_.min_distance * scale);
     std::vector<Feature2D> all;
     std::vector<cv::KeyPoint> kps;
-    constexpr int kMargin = 4;  // FAST skips 3 px at ROI edges; +1 for the 3x3 NMS
     for (int r = 0; r < options_.grid_rows; ++r) {
       const int y0 = y_lo + (y_hi - y_lo) * r / options_.grid_rows;
       const int y1 = y_lo + (y_hi - y_lo) * (r + 1) / options_.grid_rows;
@@ -201,40 +250,18 @@ class FastGridDetectorImpl final : public FastGridDetector {
         const int x0 = x_lo + (x_hi - x_lo) * c / options_.grid_cols;
         const int x1 = x_lo + (x_hi - x_lo) * (c + 1) / options_.grid_cols;
         const int cell = r * options_.grid_cols + c;
-        const cv::Rect roi = cv::Rect(x0 - kMargin, y0 - kMargin, x1 - x0 + 2 * kMargin,
-                                      y1 - y0 + 2 * kMargin) &
-                             cv::Rect(0, 0, image.cols, image.rows);
-        const int thr = static_cast<int>(std::lround(st.thresholds[cell]));
-        kps.clear();
-        try {
-          cv::FAST(image(roi), kps, thr, options_.nonmax_suppression,
-                   static_cast<cv::FastFeatureDetector::DetectorType>(FastType()));
-        } catch (const cv::Exception& e) {
-          return InternalError(std::string("fast_grid: cv::FAST failed: ") + e.what());
-        }
-        // Keep detections whose centre lies in this sub-frame (the margin only
-        // lets FAST and its NMS see across cell edges).
         std::vector<Feature2D> cell_feats;
-        for (const cv::KeyPoint& kp : kps) {
-          const double u = kp.pt.x + roi.x, v = kp.pt.y + roi.y;
-          if (u < x0 || u >= x1 || v < y0 || v >= y1) continue;
-          Feature2D f;
-          f.uv = Eigen::Vector2d(u, v);
-          f.score = kp.response;
-          cell_feats.push_back(f);
-        }
-        const int n = static_cast<int>(cell_feats.size());
-        st.counts[cell] = n;
-        // Threshold adaptation toward the target (Johansson 2.4): raw FAST
-        // count, independent of retention, so it tracks the image contrast.
-        const double target = options_.target_per_cell;
         double& t = st.thresholds[cell];
-        if (n > target * (1.0 + options_.adapt_tolerance)) {
-          t *= options_.adapt_factor;
-        } else if (n < target * (1.0 - options_.adapt_tolerance)) {
-          t /= options_.adapt_factor;
+        // settle_first_frame (header): a starved cell detects again after each
+        // lowering of its threshold until its count reaches the band or the
+        // threshold its clamp (a few passes: the clamps bound them).
+        for (int pass = 0;; ++pass) {
+          VO_RETURN_IF_ERROR(DetectInCell(image, x0, x1, y0, y1, static_cast<int>(std::lround(t)),
+                                          &kps, &cell_feats));
+          const int step = AdaptThreshold(static_cast<int>(cell_feats.size()), &t);
+          if (!settle || step >= 0 || pass + 1 >= kMaxSettlePasses) break;
         }
-        t = std::min<double>(options_.max_threshold, std::max<double>(options_.min_threshold, t));
+        st.counts[cell] = static_cast<int>(cell_feats.size());
 
         std::stable_sort(cell_feats.begin(), cell_feats.end(),
                          [](const Feature2D& a, const Feature2D& b) { return a.score > b.score; });

@@ -103,6 +103,66 @@ TEST(FastGrid, AdaptsThresholdsToContrastChange) {
   EXPECT_EQ(state->threshold(ImageSide::kLeft, 1, 3), o.initial_threshold);
 }
 
+// settle_first_frame: a low-contrast first frame (the lighting of the test
+// above) gets most of its corners on frame 0 instead of after several frames;
+// only starved cells are settled, only on the first frame, and again after
+// Reset; off (the thesis) changes nothing.
+TEST(FastGrid, SettleFirstFrameAcquiresALowContrastStart) {
+  // Low contrast and a 3 px blur (issue 12's town_nuisance start).
+  cv::Mat dim;
+  Scene(640, 480, 2).convertTo(dim, CV_8U, 0.35, 30);
+  cv::GaussianBlur(dim, dim, cv::Size(0, 0), 3.0);
+  FastGridOptions o;
+  auto plain = Make(o);
+  o.settle_first_frame = true;
+  auto settled = Make(o);
+  FeatureSet fp, fs;
+  ASSERT_TRUE(plain->Detect({dim}, ImageSide::kLeft, {}, &fp).ok());
+  ASSERT_TRUE(settled->Detect({dim}, ImageSide::kLeft, {}, &fs).ok());
+  // Steady state of the plain detector on the same image, for reference.
+  FeatureSet steady;
+  for (int i = 0; i < 12; ++i) ASSERT_TRUE(plain->Detect({dim}, ImageSide::kLeft, {}, &steady).ok());
+  std::printf("frame 0: plain %zu, settled %zu; plain after 12 frames %zu\n", fp.size(), fs.size(),
+              steady.size());
+  EXPECT_LT(fp.size(), 0.6 * steady.size()) << "the start must actually be starved";
+  EXPECT_GT(fs.size(), 0.8 * steady.size());
+  const std::vector<int>& counts = settled->last_cell_counts(ImageSide::kLeft);
+  const double low = o.target_per_cell * (1.0 - o.adapt_tolerance);
+  for (int r = 0; r < o.grid_rows; ++r) {
+    for (int c = 0; c < o.grid_cols; ++c) {
+      const int n = counts[static_cast<std::size_t>(r * o.grid_cols + c)];
+      // Every cell either reached the band's floor or went to min_threshold
+      // (whose last step is recorded after the detection: one factor below).
+      if (n < low) {
+        EXPECT_LE(settled->threshold(ImageSide::kLeft, r, c), o.min_threshold * o.adapt_factor);
+      }
+    }
+  }
+  // Second frame: one adaptation step per cell at most, no re-detection.
+  const double t0 = settled->threshold(ImageSide::kLeft, 1, 3);
+  ASSERT_TRUE(settled->Detect({dim}, ImageSide::kLeft, {}, &fs).ok());
+  const double t1 = settled->threshold(ImageSide::kLeft, 1, 3);
+  EXPECT_GE(t1, t0 / o.adapt_factor - 1e-9);
+  EXPECT_LE(t1, t0 * o.adapt_factor + 1e-9);
+  // After Reset it settles again.
+  settled->Reset();
+  FeatureSet again;
+  ASSERT_TRUE(settled->Detect({dim}, ImageSide::kLeft, {}, &again).ok());
+  EXPECT_GT(again.size(), 0.8 * steady.size());
+  // A well-lit first frame: no starved cell, the same output as the thesis.
+  const cv::Mat bright = Scene(640, 480, 2);
+  auto p2 = Make(FastGridOptions{});
+  auto s2 = Make(o);
+  FeatureSet a, b;
+  ASSERT_TRUE(p2->Detect({bright}, ImageSide::kLeft, {}, &a).ok());
+  ASSERT_TRUE(s2->Detect({bright}, ImageSide::kLeft, {}, &b).ok());
+  bool starved = false;
+  for (int n : p2->last_cell_counts(ImageSide::kLeft)) starved = starved || n < low;
+  ASSERT_FALSE(starved) << "the well-lit scene must fill every cell at initial_threshold";
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a.features[i].uv, b.features[i].uv);
+}
+
 TEST(FastGrid, HonoursRetained) {
   FastGridOptions o;
   o.min_distance = 8.0;

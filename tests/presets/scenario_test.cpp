@@ -232,12 +232,12 @@ TEST(StationaryPoints, BeforeFitReportsTheStandingFramesOfAStop) {
 
 INSTANTIATE_TEST_SUITE_P(
     Issue12, ScenarioPiece,
-    ::testing::Values(Case{"best", "town", ""}, Case{"best", "town_nuisance", "FAST+BRIEF under 3 px blur: 3 wrong successes at the corner, worst 1.2 deg (docs/results.md, issue 12; 4 before session 8)"},
+    ::testing::Values(Case{"best", "town", ""}, Case{"best", "town_nuisance", "FAST+BRIEF under 3 px blur: 1 wrong success at the corner, 23 % of its step (docs/results.md, issue 12; 3 and 1.2 deg before session 15's settle_first_frame, 4 before session 8)"},
                       Case{"best", "highway", ""}, Case{"best", "rover", ""},
                       Case{"best", "handheld", ""}, Case{"jpl", "town", ""},
                       Case{"jpl", "town_nuisance", ""}, Case{"jpl", "highway", ""},
                       Case{"jpl", "rover", ""}, Case{"jpl", "handheld", ""},
-                      Case{"johansson", "town", ""}, Case{"johansson", "town_nuisance", "FAST+BRIEF under 3 px blur: 2 wrong successes at the corner, worst 1.2 deg (docs/results.md, issue 12; 3 before session 10)"},
+                      Case{"johansson", "town", ""}, Case{"johansson", "town_nuisance", "FAST+BRIEF under 3 px blur: 2 failed frames of 33 (the 1 % bound allows 0); 0 wrong successes since session 15's settle_first_frame (2 and 1.2 deg before, 3 before session 10; docs/results.md, issue 12)"},
                       Case{"johansson", "highway", ""}, Case{"johansson", "rover", ""},
                       Case{"johansson", "handheld", ""},  // open gap until session 10's pixel residual
                       Case{"best", "town_stop", "the braking frame before the stop (12 mm step, pitch onset): 6.0 mm translation error, 12 % of the 5 cm floor (docs/results.md, Session 11)"},

@@ -88,8 +88,11 @@ DriveRun RunDrive(const sim::Scenario& sc, const StereoCamera& camera, Render re
 }
 
 // t_err of one 40-frame run moves by +-30 % with the pixel noise draw alone
-// (measured), so both cameras are compared on the mean over three noise
-// seeds of the same scene.
+// (measured), so both cameras are compared on the mean over eight noise
+// seeds of the same scene. Three were too few: with fast_grid's
+// settle_first_frame (session 15) the pinhole mean of seeds 1000-3000 went
+// 0.128 -> 0.082 % and CAHVOR 0.090 -> 0.092 %, +12 % by chance; over the
+// eight seeds pinhole 0.097 %, CAHVOR 0.087 % (-9.5 %).
 TEST(RenderCahvStereo, RectifiedCahvorRunIsWithinTenPercentOfThePinholeRun) {
   constexpr int kFrames = 40;
   auto sc = sim::MakeScenario("drive", kFrames, 1);
@@ -103,7 +106,8 @@ TEST(RenderCahvStereo, RectifiedCahvorRunIsWithinTenPercentOfThePinholeRun) {
   auto rect = CahvStereoRectifier::Create(left, right);
   ASSERT_TRUE(rect.ok()) << rect.status().message();
   double pinhole = 0.0, cahvor = 0.0;
-  for (std::uint64_t seed : {1000u, 2000u, 3000u}) {
+  const std::vector<std::uint64_t> seeds = {1000u, 2000u, 3000u, 4000u, 5000u, 6000u, 7000u, 8000u};
+  for (std::uint64_t seed : seeds) {
     const DriveRun p = RunDrive(*sc, sc->camera, [&](std::size_t i, StereoFrame* f) {
       return sim::RenderStereo(*sc->world, sc->camera, sc->T_world_cam[i], ro, seed + i, f);
     });
@@ -117,10 +121,10 @@ TEST(RenderCahvStereo, RectifiedCahvorRunIsWithinTenPercentOfThePinholeRun) {
                 "%.3f %% (%d failed)\n",
                 static_cast<unsigned long long>(seed), p.t_err_pct, p.failed, c.t_err_pct, c.failed);
     EXPECT_EQ(c.failed, 0);
-    pinhole += p.t_err_pct / 3;
-    cahvor += c.t_err_pct / 3;
+    pinhole += p.t_err_pct / seeds.size();
+    cahvor += c.t_err_pct / seeds.size();
   }
-  std::printf("drive %d frames, best.yaml, mean of 3 seeds: pinhole t_err %.3f %%, CAHVOR %.3f %% "
+  std::printf("drive %d frames, best.yaml, mean of 8 seeds: pinhole t_err %.3f %%, CAHVOR %.3f %% "
               "(%+.1f %%); rectified fx %.2f cx %.2f cy %.2f\n",
               kFrames, pinhole, cahvor, 100.0 * (cahvor - pinhole) / pinhole, rect->camera().fx,
               rect->camera().cx, rect->camera().cy);

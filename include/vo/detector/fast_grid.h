@@ -30,6 +30,15 @@ struct FastGridOptions {
   int max_threshold = 120;        ///< upper clamp, [min_threshold, 254]
   double adapt_factor = 1.25;     ///< per-frame multiply/divide step, (1, 4]
   double adapt_tolerance = 0.2;   ///< no change while count within target*(1 +- tol), [0, 1)
+  /// Not in the thesis (issue 12, acquisition): on the first frame of a side
+  /// (after construction, Reset or a change of image size) a sub-frame with
+  /// fewer than target*(1 - tol) corners detects again, its threshold divided
+  /// by adapt_factor each time, until its count reaches that or the threshold
+  /// min_threshold, instead of one step per frame from initial_threshold.
+  /// Cells with too many corners adapt as usual (one step per frame).
+  /// false = the thesis: a 3 px blurred town start gave 19-44 corners on
+  /// frame 0 and reached the steady ~500 only after 4-6 frames.
+  bool settle_first_frame = false;
   bool nonmax_suppression = true; ///< OpenCV FAST non-max suppression
   int fast_type = 16;             ///< 16 (9/16), 12 (7/12) or 8 (5/8) pixel circle
   int border = 4;                 ///< px kept free at the edges, >= 3 (more if BRIEF needs it)
@@ -71,6 +80,7 @@ struct FastGridOptions {
     v("max_threshold", max_threshold);
     v("adapt_factor", adapt_factor);
     v("adapt_tolerance", adapt_tolerance);
+    v("settle_first_frame", settle_first_frame);
     v("nonmax_suppression", nonmax_suppression);
     v("fast_type", fast_type);
     v("border", border);
