@@ -24,6 +24,7 @@
 #include <Eigen/LU>
 
 #include "vo/config.h"
+#include "correlation/lucas_kanade.h"
 
 #if defined(__x86_64__) || defined(__i386__)
 #include <immintrin.h>
@@ -396,145 +397,6 @@ Status NavCorimgSurface(const cv::Mat& templ, const cv::Mat& search, cv::Mat* su
 // model below is unchanged. Without the search image (NavCorimgPeak) s is fitted.
 namespace {
 
-// Keys cubic convolution (a = -0.5) weights and their derivatives for the 4
-// taps at offsets -1, 0, 1, 2 of a fraction t in [0, 1).
-void CubicWeights(double t, double w[4], double dw[4]) {
-  const double t2 = t * t, t3 = t2 * t;
-  w[0] = -0.5 * t3 + t2 - 0.5 * t;
-  w[1] = 1.5 * t3 - 2.5 * t2 + 1.0;
-  w[2] = -1.5 * t3 + 2.0 * t2 + 0.5 * t;
-  w[3] = 0.5 * t3 - 0.5 * t2;
-  dw[0] = -1.5 * t2 + 2.0 * t - 0.5;
-  dw[1] = 4.5 * t2 - 5.0 * t;
-  dw[2] = -4.5 * t2 + 4.0 * t + 0.5;
-  dw[3] = 1.5 * t2 - t;
-}
-
-// Lucas-Kanade translation refinement of the template's top-left position `p`
-// in `search` (Doc 6.5 p.19 asks whether KL beats the parabola: it does, the
-// parabola is biased by the window's uneven gradient energy, ~0.1 px on 11x11
-// patches). Gauss-Newton on the zero-mean SSD with bicubic interpolation of the
-// search image.
-//
-// Noise correction (measured in tests/correlation/nav_corimg_test.cpp). Plain
-// LK on noisy images "pixel-locks": interpolating the search image at a
-// fraction t averages its noise, so the expected SSD is
-//   E[Σe²] = signal SSD + (n − 1) σ² (1 + W(t)),  W(t) = Σw_x(t_x)² Σw_y(t_y)²
-// (w = the cubic weights; W = 1 at integer positions, 0.41 at half pixels),
-// and minimising Σe² pulls the estimate toward half pixels by ~σ² |∇W| / 2g²
-// px (0.3 px at 10 DN on 11x11 templates). We minimise Σe² − (n − 1) σ̂² W(t)
-// instead, whose expectation is the signal SSD alone; σ̂² is re-estimated from
-// the residual each iteration. The same noise inflates JᵀJ by
-// (n − 1) σ² diag(Σdw_x² Σw_y², Σw_x² Σdw_y²), which is removed for the
-// covariance. Returns false (keep the parabola) when the interpolation support
-// would leave the search image or the system is singular.
-struct LucasKanadeResult {
-  Eigen::Vector2d p = Eigen::Vector2d::Zero();  ///< refined top-left position
-  Eigen::Matrix2d covariance = Eigen::Matrix2d::Identity();  ///< of p, px²
-};
-
-bool RefineLucasKanade(const cv::Mat& templ, const cv::Mat& search, Eigen::Vector2d p,
-                       int iterations, LucasKanadeResult* out) {
-  const int tr = templ.rows, tc = templ.cols;
-  const double n = static_cast<double>(tr) * tc;
-  double tmean = 0;
-  for (int r = 0; r < tr; ++r)
-    for (int c = 0; c < tc; ++c) tmean += templ.at<std::uint8_t>(r, c);
-  tmean /= n;
-  std::vector<double> val(static_cast<std::size_t>(tr * tc)), gx(val.size()), gy(val.size());
-  Eigen::Matrix2d JtJ = Eigen::Matrix2d::Zero(), noise_jtj = Eigen::Matrix2d::Zero();
-  double sse = 0, sigma2 = 0;
-  for (int it = 0; it < iterations; ++it) {
-    const int x0 = static_cast<int>(std::floor(p.x())), y0 = static_cast<int>(std::floor(p.y()));
-    if (x0 - 1 < 0 || y0 - 1 < 0 || x0 + tc + 2 > search.cols || y0 + tr + 2 > search.rows) {
-      return false;
-    }
-    double wx[4], dwx[4], wy[4], dwy[4];
-    CubicWeights(p.x() - x0, wx, dwx);
-    CubicWeights(p.y() - y0, wy, dwy);
-    double Wx = 0, Wy = 0, dWx = 0, dWy = 0, Dx = 0, Dy = 0;
-    for (int i = 0; i < 4; ++i) {
-      Wx += wx[i] * wx[i];
-      Wy += wy[i] * wy[i];
-      dWx += 2.0 * wx[i] * dwx[i];
-      dWy += 2.0 * wy[i] * dwy[i];
-      Dx += dwx[i] * dwx[i];
-      Dy += dwy[i] * dwy[i];
-    }
-    double mv = 0, mgx = 0, mgy = 0;
-    for (int r = 0; r < tr; ++r) {
-      for (int c = 0; c < tc; ++c) {
-        double v = 0, vx = 0, vy = 0;
-        for (int j = 0; j < 4; ++j) {
-          const std::uint8_t* row = search.ptr<std::uint8_t>(y0 + r - 1 + j) + x0 + c - 1;
-          double h = 0, hd = 0;
-          for (int i = 0; i < 4; ++i) {
-            h += wx[i] * row[i];
-            hd += dwx[i] * row[i];
-          }
-          v += wy[j] * h;
-          vx += wy[j] * hd;
-          vy += dwy[j] * h;
-        }
-        const std::size_t k = static_cast<std::size_t>(r * tc + c);
-        val[k] = v;
-        gx[k] = vx;
-        gy[k] = vy;
-        mv += v;
-        mgx += vx;
-        mgy += vy;
-      }
-    }
-    mv /= n;
-    mgx /= n;
-    mgy /= n;
-    JtJ.setZero();
-    Eigen::Vector2d Jte = Eigen::Vector2d::Zero();
-    sse = 0;
-    for (int r = 0; r < tr; ++r) {
-      for (int c = 0; c < tc; ++c) {
-        const std::size_t k = static_cast<std::size_t>(r * tc + c);
-        const double e = (templ.at<std::uint8_t>(r, c) - tmean) - (val[k] - mv);
-        const double jx = gx[k] - mgx, jy = gy[k] - mgy;
-        JtJ(0, 0) += jx * jx;
-        JtJ(0, 1) += jx * jy;
-        JtJ(1, 1) += jy * jy;
-        Jte(0) += jx * e;
-        Jte(1) += jy * e;
-        sse += e * e;
-      }
-    }
-    JtJ(1, 0) = JtJ(0, 1);
-    const double W = Wx * Wy;
-    sigma2 = sse / ((n - 1.0) * (1.0 + W));  // per-image noise variance, DN²
-    noise_jtj = (n - 1.0) * sigma2 * Eigen::Vector2d(Dx * Wy, Wx * Dy).asDiagonal();
-    const double det = JtJ.determinant();
-    if (!(det > 1e-12 * (JtJ.trace() * JtJ.trace() + 1e-30))) return false;
-    const Eigen::Vector2d grad_w(dWx * Wy, Wx * dWy);
-    const Eigen::Vector2d step = JtJ.inverse() * (Jte + 0.5 * (n - 1.0) * sigma2 * grad_w);
-    if (!step.allFinite()) return false;
-    p += step;
-    if (step.norm() < 1e-4) break;
-  }
-  // Covariance of the estimate: residual variance per pixel times the inverse
-  // of the noise-free gradient energy (the noisy JᵀJ minus its expected noise
-  // part, never below a quarter of JᵀJ, so a noise-dominated window is 4x
-  // less certain rather than infinitely certain or singular).
-  Eigen::Matrix2d G = JtJ - noise_jtj;
-  if (!(G(0, 0) >= 0.25 * JtJ(0, 0) && G(1, 1) >= 0.25 * JtJ(1, 1) &&
-        G.determinant() >= 0.0625 * JtJ.determinant())) {
-    G = 0.25 * JtJ;
-  }
-  const double residual_var = std::max(sse / (n - 3.0), 1e-6);
-  // Var(Jᵀe) = σ_e² G from the signal gradients plus, to second order, the
-  // noise gradients times the noise, ≈ 2 σ² · noise_jtj (matters when the
-  // noise is comparable to the texture's gradients: 10 DN on 11x11 patches).
-  const Eigen::Matrix2d Ginv = G.inverse();
-  out->p = p;
-  out->covariance = Ginv * (residual_var * G + 2.0 * sigma2 * noise_jtj) * Ginv;
-  return out->covariance.allFinite();
-}
-
 // The parabola's covariance model (first-order, factor 1) is too small by 2x
 // in the measured calibration: the 3x3 fit at 1 px spacing underestimates the
 // error of its own vertex (tests/correlation/nav_corimg_test.cpp, refine 0:
@@ -642,9 +504,9 @@ void PeakImpl(const cv::Mat& surface, int template_rows, int template_cols,
   }
   Eigen::Vector2d dd = d;
   bool refined = false;
-  LucasKanadeResult lk;
+  internal::LucasKanadeResult lk;
   if (search != nullptr && templ != nullptr && options.refine_iterations > 0 &&
-      RefineLucasKanade(*templ, *search, Eigen::Vector2d(bx, by) + d, options.refine_iterations,
+      internal::RefineLucasKanade(*templ, *search, Eigen::Vector2d(bx, by) + d, options.refine_iterations,
                         &lk)) {
     const Eigen::Vector2d moved = lk.p - Eigen::Vector2d(bx, by);
     if (std::abs(moved.x()) <= 1.0 && std::abs(moved.y()) <= 1.0) {

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <numeric>
 
+#include "correlation/lucas_kanade.h"
 #include "correlation/patch_refine.h"
 #include "vo/descriptor/brief.h"
 #include "vo/geometry/triangulation.h"
@@ -143,7 +144,8 @@ class BriefStereoMatcherImpl final : public BriefStereoMatcher {
     const RowIndex right_rows(right), left_rows(left);
 
     Context ctx{frame, camera, left, right, right_rows, left_rows, d_min, d_max,
-                options_.subpixel == "patch" || (options_.subpixel == "auto" && left.level > 0),
+                options_.subpixel == "patch" || options_.subpixel == "lk" ||
+                    (options_.subpixel == "auto" && left.level > 0),
                 camera.FundamentalLeftRight(), camera.ProjectionLeft(), camera.ProjectionRight()};
     // The left features in contiguous chunks, one task each; every feature's
     // result depends on it alone, and the chunks are joined in order, so the
@@ -274,13 +276,21 @@ class BriefStereoMatcherImpl final : public BriefStereoMatcher {
     Feature2D fr = ctx.right.features[b.index];
     if (ctx.subpixel) {
       // Along the left's row (rectified): the right position of the left's patch.
+      constexpr int kLkIterations = 10;
+      const Eigen::Vector2d guess(fr.uv.x(), fl.uv.y());
       Eigen::Vector2d r;
-      if (!RefineByPatchSsd(ctx.frame.left(), fl.uv, ctx.frame.right(),
-                            Eigen::Vector2d(fr.uv.x(), fl.uv.y()), options_.subpixel_window,
-                            options_.subpixel_search, 0, &r)) {
+      const bool ok = options_.subpixel == "lk"
+                          ? RefineMatchLucasKanade(ctx.frame.left(), fl.uv, ctx.frame.right(),
+                                                   guess, options_.subpixel_window,
+                                                   options_.subpixel_search, kLkIterations, &r)
+                          : RefineByPatchSsd(ctx.frame.left(), fl.uv, ctx.frame.right(), guess,
+                                             options_.subpixel_window, options_.subpixel_search,
+                                             0, &r);
+      if (!ok) {
         ++stats.rejected_subpixel;
         return false;
       }
+      r.y() = fl.uv.y();  // rectified: the row is the left's (lk moves in 2-D)
       fr.uv = r;
     }
     // Epipolar verification (3.7.2): x_r^T F_l/r x_l ~ 0, as a distance in px.

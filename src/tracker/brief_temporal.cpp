@@ -10,6 +10,7 @@
 #include <numeric>
 #include <vector>
 
+#include "correlation/lucas_kanade.h"
 #include "correlation/patch_refine.h"
 #include "vo/descriptor/brief.h"
 #include "vo/geometry/prediction.h"
@@ -118,7 +119,7 @@ class BriefTemporalTracker final : public Tracker {
         }
       }
     }
-    const bool refine = options_.refine == "patch" ||
+    const bool refine = options_.refine == "patch" || options_.refine == "lk" ||
                         (options_.refine == "auto" &&
                          (prev.left_features.level > 0 || curr.left_features.level > 0));
     constexpr int kNone = std::numeric_limits<int>::max();
@@ -235,12 +236,22 @@ class BriefTemporalTracker final : public Tracker {
     }
   }
 
-  // refine "patch" (header): where the previous feature i's left patch lies
-  // in the current left image near match j's corner, as an offset from it.
+  // refine "patch" / "lk" (header): where the previous feature i's left patch
+  // lies in the current left image near match j's corner, as an offset from it.
   bool Refine(const FrameState& prev, const FrameState& curr, int i, int j,
               Eigen::Vector2d* offset) const {
     const Eigen::Vector2d& guess = curr.stereo[static_cast<std::size_t>(j)].left.uv;
+    constexpr int kLkIterations = 10;
     Eigen::Vector2d found;
+    if (options_.refine == "lk") {
+      if (!RefineMatchLucasKanade(prev.left(), prev.stereo[static_cast<std::size_t>(i)].left.uv,
+                                  curr.left(), guess, options_.refine_window,
+                                  options_.refine_search, kLkIterations, &found)) {
+        return false;
+      }
+      *offset = found - guess;
+      return true;
+    }
     if (!RefineByPatchSsd(prev.left(), prev.stereo[static_cast<std::size_t>(i)].left.uv,
                           curr.left(), guess, options_.refine_window, options_.refine_search,
                           options_.refine_search, &found)) {

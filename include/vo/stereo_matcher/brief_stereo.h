@@ -59,7 +59,11 @@ struct BriefStereoOptions {
   /// disagree). The refined right position (u_r', v_l) is the output's
   /// measured right position. "auto": "patch" when the left features were
   /// detected above level 0 (FeatureSet::level, i.e. a blurred image), else
-  /// "none" (the thesis). Measured in docs/results.md "Session 6".
+  /// "none" (the thesis). Measured in docs/results.md "Session 6". "lk":
+  /// Lucas-Kanade from the matched corner instead of the SSD search
+  /// (src/correlation/lucas_kanade.h; the row stays the left's; dropped when
+  /// it fails or moves more than subpixel_search px), as brief_temporal's
+  /// `refine: lk`.
   std::string subpixel = "none";
   int subpixel_window = 15;        ///< px, odd, [3, 41]
   int subpixel_search = 5;         ///< px, [1, 16]
@@ -95,8 +99,8 @@ struct BriefStereoOptions {
                 "correction_iterations", correction_iterations);
     VO_VALIDATE(triangulation == "svd" || triangulation == "inhomogeneous", "triangulation",
                 triangulation);
-    VO_VALIDATE(subpixel == "none" || subpixel == "patch" || subpixel == "auto", "subpixel",
-                subpixel);
+    VO_VALIDATE(subpixel == "none" || subpixel == "patch" || subpixel == "auto" || subpixel == "lk",
+                "subpixel", subpixel);
     VO_VALIDATE(subpixel_window >= 3 && subpixel_window <= 41 && subpixel_window % 2 == 1,
                 "subpixel_window", subpixel_window);
     VO_VALIDATE(subpixel_search >= 1 && subpixel_search <= 16, "subpixel_search",

@@ -47,6 +47,14 @@ struct BriefTemporalOptions {
   /// of the search is dropped (the descriptor and the patch disagree).
   /// "auto": "patch" when either frame's left features were detected above
   /// level 0 (FeatureSet::level: a blurred image), else "none".
+  /// "lk": Lucas-Kanade instead of the SSD search (src/correlation/
+  /// lucas_kanade.h: translation, bicubic, corrected for pixel locking; the
+  /// refiner of nav_corimg): the previous left feature's refine_window^2
+  /// patch (centred on its rounded position) is moved from the matched
+  /// corner by Gauss-Newton; dropped when it fails or ends more than
+  /// refine_search px from the corner on an axis. Interpolating, so the
+  /// correction is not tied to the pixel grid as a parabola's is (issue 12:
+  /// a stop's sub-pixel image motion is shared by every feature).
   std::string refine = "none";
   int refine_window = 15;          ///< px, odd, [3, 41]
   int refine_search = 5;           ///< px, [1, 16]
@@ -73,7 +81,8 @@ struct BriefTemporalOptions {
                 "box_sigma_multiplier", box_sigma_multiplier);
     VO_VALIDATE(max_box_half >= max_displacement && max_box_half <= 4096.0, "max_box_half",
                 max_box_half);
-    VO_VALIDATE(refine == "none" || refine == "patch" || refine == "auto", "refine", refine);
+    VO_VALIDATE(refine == "none" || refine == "patch" || refine == "auto" || refine == "lk",
+                "refine", refine);
     VO_VALIDATE(refine_window >= 3 && refine_window <= 41 && refine_window % 2 == 1,
                 "refine_window", refine_window);
     VO_VALIDATE(refine_search >= 1 && refine_search <= 16, "refine_search", refine_search);
