@@ -79,7 +79,11 @@ tracker:
   name: brief_temporal
   # refine auto: on blurred frames (level-1 corners) each match's current
   # position is re-measured from the previous feature's 15x15 patch.
-  options: { box_sigma_multiplier: 1.0, refine: auto }
+  # slow_refine lk (issue 12, not in the thesis): on sharp frames predicted to
+  # move under 5 cm (the wrong-success rule's floor) by Lucas-Kanade instead;
+  # town seed 3's stop: 4 confident wrong successes -> 0 (docs/results.md
+  # "Session 15"); kitti-06 never that slow: byte-identical.
+  options: { box_sigma_multiplier: 1.0, refine: auto, slow_refine: lk }
 outlier_rejectors:
   # Johansson 3.7.2 RANSAC-F over the four image pairs, then JPL rigidity test #1
   # (Doc 6.5 p.24) on the 3-D points (F cannot see mismatches along epipolar lines).

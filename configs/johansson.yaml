@@ -49,8 +49,9 @@ tracker:
   # The box grows with the prediction's uncertainty (issue 12, not in the
   # thesis): at least the thesis' 50 px, 1 sigma of the predicted pixel.
   name: brief_temporal
-  # refine auto (issue 12): the same, for the temporal matches.
-  options: { box_sigma_multiplier: 1.0, refine: auto }
+  # refine auto (issue 12): the same, for the temporal matches. slow_refine lk
+  # as in best.yaml (sharp frames predicted under 5 cm: Lucas-Kanade).
+  options: { box_sigma_multiplier: 1.0, refine: auto, slow_refine: lk }
 outlier_rejectors:
   - { name: ransac_f }
   # residual_rigidity after each fit (issue 12, session 10; not in the thesis;

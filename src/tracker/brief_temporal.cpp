@@ -119,9 +119,8 @@ class BriefTemporalTracker final : public Tracker {
         }
       }
     }
-    const bool refine = options_.refine == "patch" || options_.refine == "lk" ||
-                        (options_.refine == "auto" &&
-                         (prev.left_features.level > 0 || curr.left_features.level > 0));
+    const std::string& method = RefineMethod(prev, curr, input);
+    const bool refine = method != "none";
     constexpr int kNone = std::numeric_limits<int>::max();
     std::vector<int> best_j(np, -1), best_cost(np, kNone), second_cost(np, kNone);
     std::vector<int> best_i_for_j(nc, -1), best_cost_for_j(nc, kNone);
@@ -159,7 +158,7 @@ class BriefTemporalTracker final : public Tracker {
       }
       if (options_.mutual && best_i_for_j[j] != i) continue;
       Eigen::Vector2d offset = Eigen::Vector2d::Zero();
-      if (refine && !Refine(prev, curr, i, j, &offset)) continue;
+      if (refine && !Refine(prev, curr, i, j, method, &offset)) continue;
       TemporalMatch m;
       m.prev = i;
       m.curr = j;
@@ -236,14 +235,31 @@ class BriefTemporalTracker final : public Tracker {
     }
   }
 
+  // The frame's re-measurement (header): "none", "patch" or "lk".
+  const std::string& RefineMethod(const FrameState& prev, const FrameState& curr,
+                                  const TrackingInput& input) const {
+    static const std::string kNone = "none", kPatch = "patch";
+    const bool blurred = prev.left_features.level > 0 || curr.left_features.level > 0;
+    // A measured slow step: a zero-motion guess (the first frame, a recovery)
+    // knows nothing of the speed.
+    const bool measured = input.prediction_source == PredictionSource::kConstantVelocity ||
+                          input.prediction_source == PredictionSource::kPrior;
+    if (options_.slow_refine != "none" && !blurred && measured &&
+        input.T_prev_curr_predicted.translation().norm() < options_.slow_step) {
+      return options_.slow_refine;
+    }
+    if (options_.refine == "auto") return blurred ? kPatch : kNone;
+    return options_.refine;
+  }
+
   // refine "patch" / "lk" (header): where the previous feature i's left patch
   // lies in the current left image near match j's corner, as an offset from it.
   bool Refine(const FrameState& prev, const FrameState& curr, int i, int j,
-              Eigen::Vector2d* offset) const {
+              const std::string& method, Eigen::Vector2d* offset) const {
     const Eigen::Vector2d& guess = curr.stereo[static_cast<std::size_t>(j)].left.uv;
     constexpr int kLkIterations = 10;
     Eigen::Vector2d found;
-    if (options_.refine == "lk") {
+    if (method == "lk") {
       if (!RefineMatchLucasKanade(prev.left(), prev.stereo[static_cast<std::size_t>(i)].left.uv,
                                   curr.left(), guess, options_.refine_window,
                                   options_.refine_search, kLkIterations, &found)) {

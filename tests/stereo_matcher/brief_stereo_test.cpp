@@ -174,9 +174,10 @@ TEST(BriefStereo, SubpixelRecoversAFractionalDisparity) {
   StereoInput s;
   Detect(l, r, &s);
   const StereoCamera cam = SynthCamera();
-  auto median_error = [&](bool subpixel, int* n, int* rejected) {
+  auto median_error = [&](const char* subpixel_mode, int* n, int* rejected) {
+    const bool subpixel = std::string(subpixel_mode) != "none";
     BriefStereoOptions o;
-    o.subpixel = subpixel ? "patch" : "none";
+    o.subpixel = subpixel_mode;
     auto m = Make(o);
     std::vector<StereoFeature> out;
     EXPECT_TRUE(m->Match(s.frame, cam, s.left, &out).ok());
@@ -193,9 +194,10 @@ TEST(BriefStereo, SubpixelRecoversAFractionalDisparity) {
     std::nth_element(e.begin(), e.begin() + e.size() / 2, e.end());
     return e[e.size() / 2];
   };
-  int n0 = 0, n1 = 0, rej0 = 0, rej1 = 0;
-  const double e0 = median_error(false, &n0, &rej0);
-  const double e1 = median_error(true, &n1, &rej1);
+  int n0 = 0, n1 = 0, n2 = 0, rej0 = 0, rej1 = 0, rej2 = 0;
+  const double e0 = median_error("none", &n0, &rej0);
+  const double e1 = median_error("patch", &n1, &rej1);
+  const double e2 = median_error("lk", &n2, &rej2);
   std::printf("fractional disparity: median |error| %.3f px on the grid (%d matches), %.3f px "
               "refined (%d matches, %d rejected)\n", e0, n0, e1, n1, rej1);
   ASSERT_GT(n0, 200);
@@ -203,6 +205,10 @@ TEST(BriefStereo, SubpixelRecoversAFractionalDisparity) {
   EXPECT_GT(e0, 0.2);
   EXPECT_LT(e1, 0.05);
   EXPECT_GT(n1, 0.9 * n0);
+  // subpixel lk: Lucas-Kanade from the matched corner, the row kept.
+  std::printf("lk: median |error| %.3f px (%d matches, %d rejected)\n", e2, n2, rej2);
+  EXPECT_LT(e2, 0.05);
+  EXPECT_GT(n2, 0.9 * n0);
 }
 
 TEST(BriefStereo, RejectsMatchesOutsideTheDepthBox) {

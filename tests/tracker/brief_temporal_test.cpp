@@ -410,6 +410,21 @@ void PlaneFrame(const cv::Mat& wide, double dx, double dy, FrameState* f) {
   ASSERT_TRUE((*sm)->Match(*f, Cam(), f->left_features, &f->stereo).ok());
 }
 
+// Median distance of the matched (and re-measured) image motion from `shift`;
+// 1e9 without matches.
+double MedianMotionError(const FrameState& prev, const FrameState& curr, const TrackingOutput& out,
+                         const Eigen::Vector2d& shift) {
+  std::vector<double> e;
+  for (std::size_t k = 0; k < out.matches.size(); ++k) {
+    Eigen::Vector2d c = curr.stereo[out.matches[k].curr].left.uv;
+    if (k < out.curr_offset.size()) c += out.curr_offset[k];
+    e.push_back((c - prev.stereo[out.matches[k].prev].left.uv - shift).norm());
+  }
+  if (e.empty()) return 1e9;
+  std::nth_element(e.begin(), e.begin() + e.size() / 2, e.end());
+  return e[e.size() / 2];
+}
+
 // refine "patch": the image moves by a fractional (3.4, -1.3) px between the
 // frames; the FAST corners of both frames sit on the pixel grid, so the raw
 // matched displacement is off by ~0.3-0.5 px, the refined one by hundredths.
@@ -433,16 +448,8 @@ TEST(BriefTemporal, PatchRefinementRecoversAFractionalImageMotion) {
     EXPECT_TRUE(tr->Track(in, &out).ok());
     *n = out.matches.size();
     *offsets = out.curr_offset.size();
-    std::vector<double> e;
-    for (std::size_t k = 0; k < out.matches.size(); ++k) {
-      Eigen::Vector2d c = curr.stereo[out.matches[k].curr].left.uv;
-      if (k < out.curr_offset.size()) c += out.curr_offset[k];
-      e.push_back((c - prev.stereo[out.matches[k].prev].left.uv - shift).norm());
-    }
     curr.left_features.level = 0;
-    if (e.empty()) return 1e9;
-    std::nth_element(e.begin(), e.begin() + e.size() / 2, e.end());
-    return e[e.size() / 2];
+    return MedianMotionError(prev, curr, out, shift);
   };
   std::size_t n_none = 0, n_patch = 0, n_auto0 = 0, n_auto1 = 0, o_none = 0, o_patch = 0,
               o_auto0 = 0, o_auto1 = 0;
@@ -463,6 +470,67 @@ TEST(BriefTemporal, PatchRefinementRecoversAFractionalImageMotion) {
   EXPECT_EQ(e_auto0, e_none);
   EXPECT_EQ(o_auto1, n_auto1);
   EXPECT_EQ(e_auto1, e_patch);
+  // lk: Lucas-Kanade from the matched corner, every match refined; closer than
+  // the parabola, which the grid pulls (measured 0.016 against 0.075 px; the
+  // views are bilinear resamplings, so neither is exact).
+  std::size_t n_lk = 0, o_lk = 0;
+  const double e_lk = median_error("lk", 0, &n_lk, &o_lk);
+  std::printf("lk: median error %.3f px (%zu matches)\n", e_lk, n_lk);
+  EXPECT_EQ(o_lk, n_lk);
+  EXPECT_LT(e_lk, 0.04);
+  EXPECT_LT(e_lk, 0.5 * e_patch);
+  EXPECT_GT(n_lk, 0.9 * n_none);
+}
+
+// slow_refine: the re-measurement runs on frames whose measured predicted
+// step is shorter than slow_step (a stop), whatever `refine` says, and not on
+// faster frames or on a zero-motion guess.
+TEST(BriefTemporal, SlowRefineRunsOnlyBelowTheStep) {
+  const cv::Mat wide = Texture(760, 520, 9);
+  const Eigen::Vector2d shift(-3.4, 1.3);
+  FrameState prev, curr;
+  PlaneFrame(wide, 0.0, 0.0, &prev);
+  PlaneFrame(wide, 3.4, -1.3, &curr);
+  const StereoCamera cam = Cam();
+  auto run = [&](double predicted_step, PredictionSource source, std::size_t* n,
+                 double* median_error) {
+    BriefTemporalOptions o;
+    o.use_prediction = false;  // the prediction only decides the re-measurement here
+    o.slow_refine = "lk";
+    o.slow_step = 0.05;
+    auto tr = Make(o);
+    TrackingInput in;
+    in.prev = &prev;
+    in.curr = &curr;
+    in.camera = &cam;
+    in.T_prev_curr_predicted.translation() = Eigen::Vector3d(0.0, 0.0, predicted_step);
+    in.prediction_source = source;
+    TrackingOutput out;
+    EXPECT_TRUE(tr->Track(in, &out).ok());
+    *n = out.matches.size();
+    *median_error = MedianMotionError(prev, curr, out, shift);
+    return out.curr_offset.size();
+  };
+  std::size_t n_slow = 0, n_fast = 0, n_guess = 0;
+  double e_slow = 0, e_fast = 0, e_guess = 0;
+  const std::size_t o_slow = run(0.01, PredictionSource::kConstantVelocity, &n_slow, &e_slow);
+  const std::size_t o_fast = run(0.5, PredictionSource::kConstantVelocity, &n_fast, &e_fast);
+  // A zero-motion guess (first frame, recovery) says nothing about the speed.
+  const std::size_t o_guess = run(0.0, PredictionSource::kZeroMotion, &n_guess, &e_guess);
+  EXPECT_EQ(o_guess, 0u);
+  std::printf("slow frame: %zu offsets of %zu, median error %.3f px; fast frame: %zu offsets, %.3f px\n",
+              o_slow, n_slow, e_slow, o_fast, e_fast);
+  ASSERT_GT(n_fast, 200u);
+  EXPECT_EQ(o_slow, n_slow);
+  EXPECT_LT(e_slow, 0.04);
+  EXPECT_EQ(o_fast, 0u);
+  EXPECT_GT(e_fast, 0.25);
+  BriefTemporalOptions bad;
+  bad.slow_refine = "bicubic";
+  EXPECT_FALSE(MakeBriefTemporalTracker(bad).ok());
+  bad.slow_refine = "lk";
+  bad.slow_step = 0.0;
+  EXPECT_FALSE(MakeBriefTemporalTracker(bad).ok());
 }
 
 // The stage entry point refuses offsets that do not fit the matches.

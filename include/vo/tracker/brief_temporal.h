@@ -14,6 +14,7 @@
 // ids are propagated by the pipeline, not here.
 #pragma once
 
+#include <cmath>
 #include <memory>
 #include <string>
 
@@ -56,6 +57,18 @@ struct BriefTemporalOptions {
   /// correction is not tied to the pixel grid as a parabola's is (issue 12:
   /// a stop's sub-pixel image motion is shared by every feature).
   std::string refine = "none";
+  /// Near-stationary frames (issue 12, stops): when slow_refine is not
+  /// "none", the predicted translation (constant velocity or the frame's
+  /// prior; not a zero-motion guess) is shorter than slow_step m and both
+  /// frames' left features are at level 0 (sharp images), the matches are
+  /// re-measured with slow_refine ("patch" | "lk") instead of `refine`. On
+  /// blurred frames (level-1 corners) `refine` decides: there Lucas-Kanade at
+  /// level 0 measured worse than the SSD patch (docs/results.md "Session 15"). At a stop every feature's image motion is the same sub-pixel
+  /// amount, so an error tied to the pixel grid is common to all of them and
+  /// does not average out (town seed 3's stop: 4-7 mm per standing frame at
+  /// 1.2 mm sigma); in motion the grid phases differ from feature to feature.
+  std::string slow_refine = "none";
+  double slow_step = 0.05;         ///< m, > 0
   int refine_window = 15;          ///< px, odd, [3, 41]
   int refine_search = 5;           ///< px, [1, 16]
 
@@ -70,6 +83,8 @@ struct BriefTemporalOptions {
     v("box_sigma_multiplier", box_sigma_multiplier);
     v("max_box_half", max_box_half);
     v("refine", refine);
+    v("slow_refine", slow_refine);
+    v("slow_step", slow_step);
     v("refine_window", refine_window);
     v("refine_search", refine_search);
   }
@@ -83,6 +98,9 @@ struct BriefTemporalOptions {
                 max_box_half);
     VO_VALIDATE(refine == "none" || refine == "patch" || refine == "auto" || refine == "lk",
                 "refine", refine);
+    VO_VALIDATE(slow_refine == "none" || slow_refine == "patch" || slow_refine == "lk",
+                "slow_refine", slow_refine);
+    VO_VALIDATE(std::isfinite(slow_step) && slow_step > 0.0, "slow_step", slow_step);
     VO_VALIDATE(refine_window >= 3 && refine_window <= 41 && refine_window % 2 == 1,
                 "refine_window", refine_window);
     VO_VALIDATE(refine_search >= 1 && refine_search <= 16, "refine_search", refine_search);
