@@ -39,6 +39,10 @@ struct LucasKanadeResult {
 bool RefineLucasKanade(const cv::Mat& templ, const cv::Mat& search, Eigen::Vector2d p,
                        int iterations, LucasKanadeResult* out);
 
+/// Gauss-Newton steps RefineMatchLucasKanade's callers (brief_temporal,
+/// brief_stereo) allow: a match starts within a pixel of its answer.
+constexpr int kMatchLucasKanadeIterations = 10;
+
 /// A descriptor match re-measured by Lucas-Kanade (brief_temporal `refine:
 /// lk`, brief_stereo `subpixel: lk`): the window x window patch of `ref`
 /// centred on the rounded ref_uv starts where the match puts it (guess_uv

@@ -506,8 +506,8 @@ void PeakImpl(const cv::Mat& surface, int template_rows, int template_cols,
   bool refined = false;
   internal::LucasKanadeResult lk;
   if (search != nullptr && templ != nullptr && options.refine_iterations > 0 &&
-      internal::RefineLucasKanade(*templ, *search, Eigen::Vector2d(bx, by) + d, options.refine_iterations,
-                        &lk)) {
+      internal::RefineLucasKanade(*templ, *search, Eigen::Vector2d(bx, by) + d,
+                                  options.refine_iterations, &lk)) {
     const Eigen::Vector2d moved = lk.p - Eigen::Vector2d(bx, by);
     if (std::abs(moved.x()) <= 1.0 && std::abs(moved.y()) <= 1.0) {
       dd = moved;

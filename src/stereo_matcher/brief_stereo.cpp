@@ -119,6 +119,7 @@ class BriefStereoMatcherImpl final : public BriefStereoMatcher {
  public:
   explicit BriefStereoMatcherImpl(const BriefStereoOptions& o)
       : options_(o),
+        subpixel_lk_(o.subpixel == "lk"),
         triangulate_(o.triangulation == "svd" ? &TriangulateDLT : &TriangulateDLTInhomogeneous) {}
   std::string name() const override { return "brief_stereo"; }
   void WriteOptions(cv::FileStorage* fs) const override { vo::WriteOptions(options_, fs); }
@@ -144,7 +145,7 @@ class BriefStereoMatcherImpl final : public BriefStereoMatcher {
     const RowIndex right_rows(right), left_rows(left);
 
     Context ctx{frame, camera, left, right, right_rows, left_rows, d_min, d_max,
-                options_.subpixel == "patch" || options_.subpixel == "lk" ||
+                subpixel_lk_ || options_.subpixel == "patch" ||
                     (options_.subpixel == "auto" && left.level > 0),
                 camera.FundamentalLeftRight(), camera.ProjectionLeft(), camera.ProjectionRight()};
     // The left features in contiguous chunks, one task each; every feature's
@@ -276,13 +277,13 @@ class BriefStereoMatcherImpl final : public BriefStereoMatcher {
     Feature2D fr = ctx.right.features[b.index];
     if (ctx.subpixel) {
       // Along the left's row (rectified): the right position of the left's patch.
-      constexpr int kLkIterations = 10;
       const Eigen::Vector2d guess(fr.uv.x(), fl.uv.y());
       Eigen::Vector2d r;
-      const bool ok = options_.subpixel == "lk"
+      const bool ok = subpixel_lk_
                           ? RefineMatchLucasKanade(ctx.frame.left(), fl.uv, ctx.frame.right(),
                                                    guess, options_.subpixel_window,
-                                                   options_.subpixel_search, kLkIterations, &r)
+                                                   options_.subpixel_search,
+                                                   kMatchLucasKanadeIterations, &r)
                           : RefineByPatchSsd(ctx.frame.left(), fl.uv, ctx.frame.right(), guess,
                                              options_.subpixel_window, options_.subpixel_search,
                                              0, &r);
@@ -334,6 +335,7 @@ class BriefStereoMatcherImpl final : public BriefStereoMatcher {
   }
 
   BriefStereoOptions options_;
+  bool subpixel_lk_;  // options_.subpixel == "lk", decided once
   // options_.triangulation, chosen once: TriangulateDLT or its inhomogeneous solve.
   bool (*triangulate_)(const Eigen::Matrix<double, 3, 4>&, const Eigen::Matrix<double, 3, 4>&,
                        const Eigen::Vector2d&, const Eigen::Vector2d&, Eigen::Vector3d*);

@@ -79,7 +79,8 @@ struct CurrentByRow {
 
 class BriefTemporalTracker final : public Tracker {
  public:
-  explicit BriefTemporalTracker(const BriefTemporalOptions& o) : options_(o) {}
+  explicit BriefTemporalTracker(const BriefTemporalOptions& o)
+      : options_(o), refine_(Parse(o.refine)), slow_refine_(Parse(o.slow_refine)) {}
   std::string name() const override { return "brief_temporal"; }
   void WriteOptions(cv::FileStorage* fs) const override { vo::WriteOptions(options_, fs); }
   TrackerMode mode() const override { return TrackerMode::kMatchStereoFeatures; }
@@ -119,8 +120,8 @@ class BriefTemporalTracker final : public Tracker {
         }
       }
     }
-    const std::string& method = RefineMethod(prev, curr, input);
-    const bool refine = method != "none";
+    const Remeasure method = RefineMethod(prev, curr, input);
+    const bool refine = method != Remeasure::kNone;
     constexpr int kNone = std::numeric_limits<int>::max();
     std::vector<int> best_j(np, -1), best_cost(np, kNone), second_cost(np, kNone);
     std::vector<int> best_i_for_j(nc, -1), best_cost_for_j(nc, kNone);
@@ -235,34 +236,41 @@ class BriefTemporalTracker final : public Tracker {
     }
   }
 
-  // The frame's re-measurement (header): "none", "patch" or "lk".
-  const std::string& RefineMethod(const FrameState& prev, const FrameState& curr,
-                                  const TrackingInput& input) const {
-    static const std::string kNone = "none", kPatch = "patch";
+  // How a match is re-measured: `refine` / `slow_refine` (header), parsed once.
+  enum class Remeasure { kNone, kPatch, kLk, kAuto };
+  static Remeasure Parse(const std::string& s) {
+    if (s == "patch") return Remeasure::kPatch;
+    if (s == "lk") return Remeasure::kLk;
+    if (s == "auto") return Remeasure::kAuto;
+    return Remeasure::kNone;
+  }
+
+  // The frame's re-measurement (header): kNone, kPatch or kLk.
+  Remeasure RefineMethod(const FrameState& prev, const FrameState& curr,
+                         const TrackingInput& input) const {
     const bool blurred = prev.left_features.level > 0 || curr.left_features.level > 0;
     // A measured slow step: a zero-motion guess (the first frame, a recovery)
     // knows nothing of the speed.
     const bool measured = input.prediction_source == PredictionSource::kConstantVelocity ||
                           input.prediction_source == PredictionSource::kPrior;
-    if (options_.slow_refine != "none" && !blurred && measured &&
+    if (slow_refine_ != Remeasure::kNone && !blurred && measured &&
         input.T_prev_curr_predicted.translation().norm() < options_.slow_step) {
-      return options_.slow_refine;
+      return slow_refine_;
     }
-    if (options_.refine == "auto") return blurred ? kPatch : kNone;
-    return options_.refine;
+    if (refine_ == Remeasure::kAuto) return blurred ? Remeasure::kPatch : Remeasure::kNone;
+    return refine_;
   }
 
   // refine "patch" / "lk" (header): where the previous feature i's left patch
   // lies in the current left image near match j's corner, as an offset from it.
   bool Refine(const FrameState& prev, const FrameState& curr, int i, int j,
-              const std::string& method, Eigen::Vector2d* offset) const {
+              Remeasure method, Eigen::Vector2d* offset) const {
     const Eigen::Vector2d& guess = curr.stereo[static_cast<std::size_t>(j)].left.uv;
-    constexpr int kLkIterations = 10;
     Eigen::Vector2d found;
-    if (method == "lk") {
+    if (method == Remeasure::kLk) {
       if (!RefineMatchLucasKanade(prev.left(), prev.stereo[static_cast<std::size_t>(i)].left.uv,
                                   curr.left(), guess, options_.refine_window,
-                                  options_.refine_search, kLkIterations, &found)) {
+                                  options_.refine_search, kMatchLucasKanadeIterations, &found)) {
         return false;
       }
       *offset = found - guess;
@@ -291,6 +299,7 @@ class BriefTemporalTracker final : public Tracker {
   }
 
   BriefTemporalOptions options_;
+  Remeasure refine_, slow_refine_;  // options_.refine / slow_refine, parsed
 };
 
 }  // namespace

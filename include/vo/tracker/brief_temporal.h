@@ -63,8 +63,9 @@ struct BriefTemporalOptions {
   /// frames' left features are at level 0 (sharp images), the matches are
   /// re-measured with slow_refine ("patch" | "lk") instead of `refine`. On
   /// blurred frames (level-1 corners) `refine` decides: there Lucas-Kanade at
-  /// level 0 measured worse than the SSD patch (docs/results.md "Session 15"). At a stop every feature's image motion is the same sub-pixel
-  /// amount, so an error tied to the pixel grid is common to all of them and
+  /// level 0 measured worse than the SSD patch (docs/results.md "Session 15").
+  /// At a stop every feature's image motion is the same sub-pixel amount, so
+  /// an error tied to the pixel grid is common to all of them and
   /// does not average out (town seed 3's stop: 4-7 mm per standing frame at
   /// 1.2 mm sigma); in motion the grid phases differ from feature to feature.
   std::string slow_refine = "none";
