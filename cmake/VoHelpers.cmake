@@ -71,6 +71,9 @@ endfunction()
 # vo_add_test_dir(): one test executable per *_test.cpp of the current folder.
 # A line "// vo-test-libs: vo_core vo_detector_forstner" in the test source
 # links just those components (for isolated development); otherwise vo::vo.
+# A line "// vo-test-cost: 100" gives the executable's tests that ctest COST,
+# so that a long test starts first when ctest has no timings yet (a clean
+# checkout, as in CI) instead of running alone at the end.
 function(vo_add_test_dir)
   file(GLOB _tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
   get_filename_component(_dir ${CMAKE_CURRENT_SOURCE_DIR} NAME)
@@ -83,7 +86,9 @@ function(vo_add_test_dir)
     else()
       set(_libs vo::vo)
     endif()
-    vo_add_test(vo_${_dir}_${stem} SOURCES ${t} LIBS ${_libs})
+    file(STRINGS ${t} _cost REGEX "^// vo-test-cost:")
+    string(REGEX REPLACE "^// vo-test-cost: *" "" _cost "${_cost}")
+    vo_add_test(vo_${_dir}_${stem} SOURCES ${t} LIBS ${_libs} COST ${_cost})
   endforeach()
 endfunction()
 
@@ -117,10 +122,10 @@ function(vo_add_pch_owners)
   endif()
 endfunction()
 
-# vo_add_test(<name> SOURCES ... LIBS ...): a GoogleTest executable registered
+# vo_add_test(<name> SOURCES ... LIBS ... [COST c]): a GoogleTest executable registered
 # with ctest (gtest_discover_tests). LIBS defaults to the shared library vo::vo.
 function(vo_add_test name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "" "COST" "SOURCES;LIBS" ${ARGN})
   if(NOT T_LIBS)
     set(T_LIBS vo::vo)
   endif()
@@ -128,5 +133,8 @@ function(vo_add_test name)
   vo_test_target_settings(${name})
   target_link_libraries(${name} PRIVATE ${T_LIBS})
   vo_use_pch(${name} vo_pch_tests)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  if(NOT T_COST)
+    set(T_COST 0)
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 COST ${T_COST})
 endfunction()

@@ -11,7 +11,8 @@
 # test (each build step under /tmp/vo-build.lock, one test folder at a time so
 # other builds in the tree can interleave), then runs ctest. With an argument, only
 # the test executables whose target name (vo_<folder>_<name>_test) matches the
-# regex are built and run (CI runs a representative subset this way). Any
+# regex are built and run, two at a time (CI runs a representative subset this
+# way). Any
 # sanitizer report fails the test that produced it (halt_on_error,
 # -fno-sanitize-recover=undefined).
 set -euo pipefail
@@ -42,13 +43,26 @@ export ASAN_OPTIONS=${ASAN_OPTIONS:-halt_on_error=1:detect_leaks=1:abort_on_erro
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 cd build-asan
 if [ -n "$regex" ]; then
+  # The matching executables, two at a time (the machine's cores); each one's
+  # output is kept and printed in name order, so a report stays readable.
+  logs=$(mktemp -d)
+  find tests -type f -executable -name 'vo_*_test' | sort | while read -r exe; do
+    if basename "$exe" | grep -Eq "$regex"; then echo "$exe"; fi
+  done > "$logs/list"
+  # shellcheck disable=SC2016
+  xargs -P 2 -I{} sh -c 'exe=$1; log=$2/$(basename "$exe").log
+    (cd "$(dirname "$exe")" && "./$(basename "$exe")" --gtest_brief=1) > "$log" 2>&1 \
+      || echo "$(basename "$exe")" >> "$2/failed"' _ {} "$logs" < "$logs/list"
+  while read -r exe; do
+    echo "== $(basename "$exe")"
+    cat "$logs/$(basename "$exe").log"
+  done < "$logs/list"
   status=0
-  for exe in $(find tests -type f -executable -name 'vo_*_test' | sort); do
-    name=$(basename "$exe")
-    echo "$name" | grep -Eq "$regex" || continue
-    echo "== $name"
-    (cd "$(dirname "$exe")" && "./$name" --gtest_brief=1) || status=1
-  done
+  if [ -s "$logs/failed" ]; then
+    echo "sanitize.sh: failed: $(sort "$logs/failed" | tr '\n' ' ')"
+    status=1
+  fi
+  rm -rf "$logs"
   exit $status
 else
   ctest --output-on-failure -j2 --timeout 1800

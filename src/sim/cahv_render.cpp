@@ -38,9 +38,7 @@ bool EdgeTangents(const CahvFamilyModel& m, Eigen::Vector2d* lo, Eigen::Vector2d
 
 }  // namespace
 
-Status RenderCahvView(const World& world, const CahvFamilyModel& model,
-                      const Eigen::Isometry3d& T_world_view, const RenderOptions& options,
-                      std::uint64_t noise_seed, cv::Mat* image) {
+StatusOr<CahvViewRenderer> CahvViewRenderer::Create(const CahvFamilyModel& model) {
   VO_RETURN_IF_ERROR(model.Validate("RenderCahvView model"));
   const CahvModel& c = model.cahv();
   if (c.width <= 0 || c.height <= 0) {
@@ -52,19 +50,18 @@ Status RenderCahvView(const World& world, const CahvFamilyModel& model,
         "RenderCahvView: the model sees beyond 80 deg off the view's z axis (or has no ray "
         "for an edge pixel)");
   }
+  CahvViewRenderer r;
+  r.center_ = c.C;
   // The intermediate pinhole at C, the view's axes.
-  StereoCamera pin;
+  StereoCamera& pin = r.pinhole_;
   pin.fx = pin.fy = kDensity * std::max(c.hs(), c.vs());
   pin.cx = -lo.x() * pin.fx + kMargin;
   pin.cy = -lo.y() * pin.fy + kMargin;
   pin.width = static_cast<int>(std::ceil((hi.x() - lo.x()) * pin.fx)) + 2 * kMargin + 1;
   pin.height = static_cast<int>(std::ceil((hi.y() - lo.y()) * pin.fy)) + 2 * kMargin + 1;
   pin.baseline = 1.0;
-  Eigen::Isometry3d T_world_pin = T_world_view;
-  T_world_pin.translation() += T_world_view.linear() * c.C;
-  cv::Mat rendered;
-  VO_RETURN_IF_ERROR(RenderView(world, pin, T_world_pin, options, noise_seed, &rendered));
-  cv::Mat mx(c.height, c.width, CV_32FC1), my(c.height, c.width, CV_32FC1);
+  r.map_x_.create(c.height, c.width, CV_32FC1);
+  r.map_y_.create(c.height, c.width, CV_32FC1);
   for (int v = 0; v < c.height; ++v) {
     for (int u = 0; u < c.width; ++u) {
       CameraRay ray;
@@ -73,26 +70,50 @@ Status RenderCahvView(const World& world, const CahvFamilyModel& model,
         x = static_cast<float>(pin.fx * ray.direction.x() / ray.direction.z() + pin.cx);
         y = static_cast<float>(pin.fy * ray.direction.y() / ray.direction.z() + pin.cy);
       }
-      mx.at<float>(v, u) = x;
-      my.at<float>(v, u) = y;
+      r.map_x_.at<float>(v, u) = x;
+      r.map_y_.at<float>(v, u) = y;
     }
   }
-  cv::remap(rendered, *image, mx, my, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  return r;
+}
+
+Status CahvViewRenderer::Render(const World& world, const Eigen::Isometry3d& T_world_view,
+                                const RenderOptions& options, std::uint64_t noise_seed,
+                                cv::Mat* image) const {
+  Eigen::Isometry3d T_world_pin = T_world_view;
+  T_world_pin.translation() += T_world_view.linear() * center_;
+  cv::Mat rendered;
+  VO_RETURN_IF_ERROR(RenderView(world, pinhole_, T_world_pin, options, noise_seed, &rendered));
+  cv::remap(rendered, *image, map_x_, map_y_, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
   return OkStatus();
 }
 
-Status RenderCahvStereo(const World& world, const CahvFamilyModel& left,
-                        const CahvFamilyModel& right, const Eigen::Isometry3d& T_world_rig,
+Status RenderCahvView(const World& world, const CahvFamilyModel& model,
+                      const Eigen::Isometry3d& T_world_view, const RenderOptions& options,
+                      std::uint64_t noise_seed, cv::Mat* image) {
+  VO_ASSIGN_OR_RETURN(CahvViewRenderer r, CahvViewRenderer::Create(model));
+  return r.Render(world, T_world_view, options, noise_seed, image);
+}
+
+Status RenderCahvStereo(const World& world, const CahvViewRenderer& left,
+                        const CahvViewRenderer& right, const Eigen::Isometry3d& T_world_rig,
                         const RenderOptions& options, std::uint64_t noise_seed,
                         StereoFrame* frame) {
   VO_RETURN_IF_ERROR(options.Validate().WithContext("RenderOptions"));
   RenderOptions pair = options;  // one gain for the pair, as RenderStereo
   pair.gain = FrameGain(options, noise_seed);
   pair.gain_jitter = 0.0;
-  VO_RETURN_IF_ERROR(RenderCahvView(world, left, T_world_rig, pair, 2 * noise_seed, &frame->left));
-  VO_RETURN_IF_ERROR(
-      RenderCahvView(world, right, T_world_rig, pair, 2 * noise_seed + 1, &frame->right));
-  return OkStatus();
+  VO_RETURN_IF_ERROR(left.Render(world, T_world_rig, pair, 2 * noise_seed, &frame->left));
+  return right.Render(world, T_world_rig, pair, 2 * noise_seed + 1, &frame->right);
+}
+
+Status RenderCahvStereo(const World& world, const CahvFamilyModel& left,
+                        const CahvFamilyModel& right, const Eigen::Isometry3d& T_world_rig,
+                        const RenderOptions& options, std::uint64_t noise_seed,
+                        StereoFrame* frame) {
+  VO_ASSIGN_OR_RETURN(CahvViewRenderer l, CahvViewRenderer::Create(left));
+  VO_ASSIGN_OR_RETURN(CahvViewRenderer r, CahvViewRenderer::Create(right));
+  return RenderCahvStereo(world, l, r, T_world_rig, options, noise_seed, frame);
 }
 
 }  // namespace sim

@@ -3,6 +3,7 @@
 // Every preset in configs/ runs end to end on the real KITTI subsets and on the
 // synthetic drive, without a failed frame and within its accuracy bound; the
 // same run twice gives bit-identical poses.
+// vo-test-cost: 100
 #include <cstdlib>
 #include <cstring>
 #include <iostream>

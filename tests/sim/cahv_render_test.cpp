@@ -4,6 +4,7 @@
 // CAHVOR pair, rectified by CahvStereoRectifier, give the pipeline a
 // trajectory whose t_err is within 10 % of (not more than 1.1 x) that of the
 // same scene rendered through the scenario's pinhole pair.
+// vo-test-cost: 1000
 #include "vo/sim/cahv_render.h"
 
 #include <cmath>
@@ -105,6 +106,9 @@ TEST(RenderCahvStereo, RectifiedCahvorRunIsWithinTenPercentOfThePinholeRun) {
   const CahvFamilyModel right{AsCahvor(sc->camera, true, R)};
   auto rect = CahvStereoRectifier::Create(left, right);
   ASSERT_TRUE(rect.ok()) << rect.status().message();
+  auto left_view = sim::CahvViewRenderer::Create(left);
+  auto right_view = sim::CahvViewRenderer::Create(right);
+  ASSERT_TRUE(left_view.ok() && right_view.ok());
   double pinhole = 0.0, cahvor = 0.0;
   const std::vector<std::uint64_t> seeds = {1000u, 2000u, 3000u, 4000u, 5000u, 6000u, 7000u, 8000u};
   for (std::uint64_t seed : seeds) {
@@ -114,7 +118,8 @@ TEST(RenderCahvStereo, RectifiedCahvorRunIsWithinTenPercentOfThePinholeRun) {
     const DriveRun c = RunDrive(*sc, rect->camera(), [&](std::size_t i, StereoFrame* f) {
       StereoFrame raw;
       VO_RETURN_IF_ERROR(
-          sim::RenderCahvStereo(*sc->world, left, right, sc->T_world_cam[i], ro, seed + i, &raw));
+          sim::RenderCahvStereo(*sc->world, *left_view, *right_view, sc->T_world_cam[i], ro,
+                                seed + i, &raw));
       return rect->Rectify(raw.left, raw.right, &f->left, &f->right);
     });
     std::printf("noise seed %llu: pinhole t_err %.3f %% (%d failed), CAHVOR raw rectified t_err "
