@@ -106,7 +106,13 @@ motion_solvers:
   # JPL Doc 6.5 p.27 weighted SVD seed, then ML as a two-frame bundle adjustment
   # in pixels (the "reprojection refinement"; unbiased where the 3-D residual is
   # not: synthetic drive 0.07 % vs 0.19 % t_err), with the online disparity-offset
-  # self-calibration (ml.h; prior 0 +- 0.5 px, running sigma floor 0.02 px),
+  # self-calibration (ml.h; prior 0 +- 0.5 px, running sigma floor 0.01 px:
+  # session 16, the 0.02 floor let the estimate wander (synthetic town seed 1,
+  # no offset in the world: -0.03 px, +0.15 % scale); 0.01 changed town
+  # 0.154 / 0.069 / 0.086 -> 0.139 / 0.062 / 0.082 % and highway 0.217 / 0.134 /
+  # 0.199 -> 0.195 / 0.119 / 0.195 % (seeds 1-3), kitti-06 0.6102 -> 0.6103 %;
+  # rover, handheld, town_nuisance byte-identical (their sigma stays above
+  # 0.02). Chosen on town; the others are checks. 0.005 = 0.01 there.),
   # and Sigma_M scaled by the a posteriori variance factor when the residuals
   # exceed the input covariances (ml.h covariance_scaling; same trajectory).
   # The SVD fit only seeds ml, which checks observability on its own, sharper
@@ -114,4 +120,4 @@ motion_solvers:
   # points no longer fails on the seed's 1 m translation sigma (town_nuisance
   # seed 1: 14 failed frames -> 0).
   - { name: schonemann, options: { weighting: covariance, max_rotation_sigma: 0, max_translation_sigma: 0 } }
-  - { name: ml, options: { residual: reprojection, estimate_disparity_offset: true, covariance_scaling: residual } }
+  - { name: ml, options: { residual: reprojection, estimate_disparity_offset: true, disparity_offset_min_sigma: 0.01, covariance_scaling: residual } }
