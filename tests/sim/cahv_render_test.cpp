@@ -52,6 +52,30 @@ TEST(RenderCahvView, UndistortedModelMatchesThePinholeRender) {
   EXPECT_LT(mean, 4.0);
 }
 
+// One prepared renderer, reused over frames and noise seeds, gives the bytes of
+// a fresh RenderCahvView each time (the rays are the model's alone).
+TEST(CahvViewRenderer, ReusedRendererGivesTheBytesOfRenderCahvView) {
+  auto sc = sim::MakeScenario("drive", 3, 1);
+  ASSERT_TRUE(sc.ok());
+  const CahvFamilyModel model{AsCahvor(sc->camera, false, Eigen::Vector3d(0.0, -0.08, 0.01))};
+  auto view = sim::CahvViewRenderer::Create(model);
+  ASSERT_TRUE(view.ok()) << view.status().ToString();
+  sim::RenderOptions ro;
+  ro.noise_sigma = 2.0;
+  for (int i = 0; i < 3; ++i) {
+    cv::Mat reused, fresh;
+    ASSERT_TRUE(view->Render(*sc->world, sc->T_world_cam[i], ro, 10 + i, &reused).ok());
+    ASSERT_TRUE(
+        sim::RenderCahvView(*sc->world, model, sc->T_world_cam[i], ro, 10 + i, &fresh).ok());
+    ASSERT_EQ(reused.size(), fresh.size());
+    EXPECT_EQ(cv::countNonZero(reused != fresh), 0) << "frame " << i;
+  }
+  // Errors are those of the model: no Dimensions.
+  CahvorModel bad = AsCahvor(sc->camera, false, Eigen::Vector3d::Zero());
+  bad.cahv.width = 0;
+  EXPECT_FALSE(sim::CahvViewRenderer::Create(CahvFamilyModel{bad}).ok());
+}
+
 struct DriveRun {
   double t_err_pct = 0.0;
   int failed = 0;
