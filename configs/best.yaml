@@ -120,4 +120,17 @@ motion_solvers:
   # points no longer fails on the seed's 1 m translation sigma (town_nuisance
   # seed 1: 14 failed frames -> 0).
   - { name: schonemann, options: { weighting: covariance, max_rotation_sigma: 0, max_translation_sigma: 0 } }
-  - { name: ml, options: { residual: reprojection, estimate_disparity_offset: true, disparity_offset_min_sigma: 0.01, covariance_scaling: residual } }
+  # residual_factor_gain 2.5 (session 16, issue 16): the reported Sigma_M
+  # takes max(1, 2.5 * cost / redundancy) instead of max(1, cost / redundancy)
+  # (the fit's own covariance, which residual_rigidity subtracts, is kept, so
+  # the trajectory is byte-identical). The a posteriori factor of these fits
+  # is mostly below 1 at 0-5 DN (0.35-0.6 on average: with the floor of 1 off,
+  # NEES 12-17 at every noise level), so the floor held Sigma_M fixed while the
+  # errors grew with the noise. Mean
+  # motion NEES (scripts/nees_matrix.sh, seed 1, drive / town / rover at
+  # 0 / 2 / 5 DN) 5.02 / 5.56 / 7.43, 5.03 / 6.81 / 8.02, 4.95 / 5.53 / 7.59 ->
+  # 5.01 / 4.94 / 5.15, 5.03 / 6.35 / 5.79, 4.95 / 5.52 / 6.69;
+  # beyond 5 sigma 0.33 -> 0.00 % (town 5 DN).
+  # Chosen on best, seed 1 (2.5 ~ the floor-off NEES / 6); seed 2 and
+  # johansson are checks (docs/results.md "Session 16").
+  - { name: ml, options: { residual: reprojection, estimate_disparity_offset: true, disparity_offset_min_sigma: 0.01, covariance_scaling: residual, residual_factor_gain: 2.5 } }

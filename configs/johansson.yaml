@@ -87,6 +87,18 @@ motion_solvers:
   #   - { name: lm_cloud, options: { mode: rotation_translation, weighting: expected_error_ray, residual: symmetric_reprojection, estimate_disparity_offset: true, step_tolerance: 1.0e-8, covariance_scaling: sandwich } }
   # and the thesis' own fit: lm_cloud residual "3d" without residual_rigidity
   # (kitti-06 1.076 %).
-  - { name: ml, options: { residual: reprojection, estimate_disparity_offset: true, disparity_offset_sigma: 0.3, covariance_scaling: residual } }
+  # residual_factor_gain 2.5 (session 16, issue 16): the reported Sigma_M
+  # takes max(1, 2.5 * cost / redundancy) instead of max(1, cost / redundancy)
+  # (the fit's own covariance, which residual_rigidity subtracts, is kept, so
+  # the trajectory is byte-identical). The a posteriori factor of these fits
+  # is mostly below 1 at 0-5 DN (0.35-0.6 on average: with the floor of 1 off,
+  # NEES 12-17 at every noise level), so the floor held Sigma_M fixed while the
+  # errors grew with the noise. Mean
+  # motion NEES (scripts/nees_matrix.sh, seed 1, drive / town / rover at
+  # 0 / 2 / 5 DN) 4.74 / 5.26 / 6.90, 5.00 / 6.42 / 7.19, 4.52 / 5.28 / 6.72 ->
+  # 4.74 / 4.74 / 4.81, 5.00 / 6.03 / 5.17, 4.52 / 5.27 / 5.63;
+  # beyond 5 sigma 0.33 -> 0.00 % (town 5 DN).
+  # The constant was chosen on best (seed 1); here it is a check (docs/results.md "Session 16").
+  - { name: ml, options: { residual: reprojection, estimate_disparity_offset: true, disparity_offset_sigma: 0.3, covariance_scaling: residual, residual_factor_gain: 2.5 } }
 # Frame-to-frame odometry as in the seeds: no back end (issue 13 refiner).
 refiner: none

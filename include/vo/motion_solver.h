@@ -19,6 +19,11 @@ struct MotionEstimate {
   Eigen::Isometry3d T_prev_curr = Eigen::Isometry3d::Identity();
   Matrix6d covariance = Matrix6d::Identity();
   bool covariance_valid = false;  ///< false: covariance unknown
+  /// covariance / covariance_calibration is the covariance the fit's own
+  /// statistics give (what a residual test may subtract as the fit's share of
+  /// a residual, e.g. residual_rigidity); > 1 when the solver inflated its
+  /// reported covariance by a calibration gain (ml residual_factor_gain).
+  double covariance_calibration = 1.0;
   int iterations = 0;
   double cost = 0.0;  ///< final objective (implementation defined)
   int num_inliers = 0;

@@ -819,17 +819,23 @@ Status MlSolverImpl::DoSolve(const MotionProblem& problem, MotionEstimate* out) 
   if (!motion3d::MatthiesCovarianceToRight(H, T, &cov)) {
     return fail("singular information matrix at the solution (degenerate points)");
   }
+  double calibration = 1.0;
   if (options_.covariance_scaling != "none") {
     // A posteriori variance factor (not in the seeds): cost / redundancy, the
     // redundancy being 3 per point - 6 ("3d") or 8 - 3 per point - 6 (7 with
     // the disparity offset) ("reprojection", points eliminated). Never below
-    // 1: the input covariances are a floor.
+    // 1: the input covariances are a floor. The reported covariance takes it
+    // times residual_factor_gain (header); covariance_calibration keeps the
+    // ratio, so the fit's own covariance can be recovered.
     const int n = out->num_inliers;
     const int redundancy = options_.residual == "3d"
                                ? 3 * n - 6
                                : 5 * n - (options_.estimate_disparity_offset ? 7 : 6);
     if (redundancy > 0 && std::isfinite(cost)) {
-      cov *= std::max(1.0, cost / redundancy);
+      const double fit = std::max(1.0, cost / redundancy);
+      const double reported = std::max(1.0, options_.residual_factor_gain * cost / redundancy);
+      cov *= fit;
+      calibration = reported / fit;
     }
   }
   if (robust.valid) {
@@ -845,7 +851,8 @@ Status MlSolverImpl::DoSolve(const MotionProblem& problem, MotionEstimate* out) 
   T_curr_prev.linear() = R;
   T_curr_prev.translation() = T;
   out->T_prev_curr = T_curr_prev.inverse();
-  out->covariance = cov;
+  out->covariance = calibration == 1.0 ? cov : Matrix6d(calibration * cov);
+  out->covariance_calibration = calibration;
   out->covariance_valid = true;
   out->cost = cost;
   out->success = true;

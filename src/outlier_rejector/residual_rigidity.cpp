@@ -38,7 +38,14 @@ Status ResidualRigidityRejector::DoReject(const RejectionInput& input,
   const Eigen::Isometry3d T_curr_prev = motion.T_prev_curr.inverse();
   const Eigen::Matrix3d R = T_curr_prev.linear();
   const bool subtract = options_.subtract_motion && motion.covariance_valid &&
-                        motion.covariance.allFinite();
+                        motion.covariance.allFinite() &&
+                        motion.covariance_calibration >= 1.0 &&
+                        std::isfinite(motion.covariance_calibration);
+  // The fit's own covariance: a calibration gain on the reported one is not
+  // part of the residuals' statistics (MotionEstimate::covariance_calibration).
+  const Matrix6d fit_covariance = motion.covariance_calibration == 1.0
+                                      ? motion.covariance
+                                      : Matrix6d(motion.covariance / motion.covariance_calibration);
   const auto& prev = *input.prev;
   const auto& curr = *input.curr;
   int alive = 0;
@@ -71,7 +78,7 @@ Status ResidualRigidityRejector::DoReject(const RejectionInput& input,
       Eigen::Matrix<double, 3, 6> J;
       J.leftCols<3>() = -Skew(X);
       J.rightCols<3>().setIdentity();
-      const Eigen::Matrix3d M = J * motion.covariance * J.transpose();
+      const Eigen::Matrix3d M = J * fit_covariance * J.transpose();
       // Clamp in the metric of C: eigenvalues of L^-1 (C - M) L^-T >= fraction.
       const Eigen::Matrix3d L = llt.matrixL();
       const Eigen::Matrix3d Li = L.inverse();

@@ -171,6 +171,20 @@ TEST(Ml, CovarianceIsHonestNees) {
   }
 }
 
+// Rescales a pair's input covariances to claim 0.5 px whatever the true
+// pixel noise `true_sigma` was.
+template <class Pair>
+void ClaimHalfPixel(double true_sigma, Pair* s) {
+  const double k = 0.25 / (true_sigma * true_sigma);
+  for (auto* v : {&s->prev, &s->curr}) {
+    for (StereoFeature& sf : *v) {
+      sf.covariance *= k;
+      sf.left.covariance *= k;
+      sf.right.covariance *= k;
+    }
+  }
+}
+
 // covariance_scaling "residual": when every input covariance understates the
 // pixel noise 4x in variance (1 px noise, 0.5 px claimed), "none" reports a
 // 4x too small Sigma_M (NEES ~24) and the a posteriori variance factor brings
@@ -192,15 +206,7 @@ TEST(Ml, ResidualCovarianceScalingRepairsUnderstatedInputs) {
           const Eigen::Isometry3d T = testing::RandomMotion(0.1, 1.5, &rng);
           auto s = testing::MakePair(cam, T, testing::RandomPointsInView(cam, 100, 3, 30, &rng),
                                      NoiseModel{PixelNoise::kGaussian, true_sigma}, &rng);
-          // Claim 0.5 px whatever the true noise.
-          const double k = 0.25 / (true_sigma * true_sigma);
-          for (auto* v : {&s.prev, &s.curr}) {
-            for (StereoFeature& sf : *v) {
-              sf.covariance *= k;
-              sf.left.covariance *= k;
-              sf.right.covariance *= k;
-            }
-          }
+          ClaimHalfPixel(true_sigma, &s);
           MotionEstimate e = SolveWith(**solver, s, cam);
           ASSERT_TRUE(e.success) << e.failure_reason;
           const Vector6d d = RightPerturbationError(e.T_prev_curr, T);
@@ -219,6 +225,48 @@ TEST(Ml, ResidualCovarianceScalingRepairsUnderstatedInputs) {
         }
       }
     }
+  }
+}
+
+// residual_factor_gain (session 16): the motion is the gain-1 motion, the
+// reported covariance is the gain-1 one times covariance_calibration, and that
+// is max(1, g c) / max(1, c) for the fit's a posteriori factor c (here, 1 px
+// noise claimed as 0.5 px: c ~ 4, and honest inputs: c ~ 1).
+TEST(Ml, ResidualFactorGainScalesOnlyTheReportedCovariance) {
+  const StereoCamera cam = testing::KittiLikeCamera();
+  for (double true_sigma : {0.5, 1.0}) {
+    MlOptions o1;
+    o1.residual = "reprojection";
+    o1.covariance_scaling = "residual";
+    MlOptions o2 = o1;
+    o2.residual_factor_gain = 2.5;
+    auto s1 = MakeMlSolver(o1);
+    auto s2 = MakeMlSolver(o2);
+    ASSERT_TRUE(s1.ok() && s2.ok());
+    std::mt19937 rng(5);
+    int inflated = 0;
+    for (int f = 0; f < 20; ++f) {
+      const Eigen::Isometry3d T = testing::RandomMotion(0.1, 1.5, &rng);
+      auto s = testing::MakePair(cam, T, testing::RandomPointsInView(cam, 100, 3, 30, &rng),
+                                 NoiseModel{PixelNoise::kGaussian, true_sigma}, &rng);
+      ClaimHalfPixel(true_sigma, &s);
+      const MotionEstimate a = SolveWith(**s1, s, cam);
+      const MotionEstimate b = SolveWith(**s2, s, cam);
+      ASSERT_TRUE(a.success && b.success);
+      EXPECT_EQ(a.covariance_calibration, 1.0);
+      EXPECT_TRUE(a.T_prev_curr.matrix() == b.T_prev_curr.matrix()) << "frame " << f;
+      ASSERT_GE(b.covariance_calibration, 1.0);
+      EXPECT_LE(b.covariance_calibration, 2.5 + 1e-12);
+      EXPECT_LT((b.covariance - b.covariance_calibration * a.covariance).norm(),
+                1e-12 * b.covariance.norm());
+      // Understated inputs (c ~ 4 > 1): the whole gain shows.
+      if (true_sigma > 0.5) {
+        EXPECT_NEAR(b.covariance_calibration, 2.5, 1e-12) << "frame " << f;
+      }
+      inflated += b.covariance_calibration > 1.0;
+    }
+    // Honest inputs (c ~ 1, below 1 in about half the frames): mostly inflated too.
+    EXPECT_GE(inflated, 15) << "true noise " << true_sigma;
   }
 }
 

@@ -23,7 +23,8 @@ TEST(Plugin, WrongApiVersionIsRefusedNamingBothVersions) {
 }
 
 TEST(Plugin, PluginOfThePreviousApiIsRefusedAsOlder) {
-  // Version 6 plugins predate Stage::SetTaskRunner() (docs/plugins.md history).
+  // Version 7 plugins predate MotionEstimate::covariance_calibration (docs/plugins.md
+  // history).
   Status s = LoadPlugin(VO_OLD_VERSION_PLUGIN);
   ASSERT_FALSE(s.ok());
   EXPECT_EQ(s.code(), StatusCode::kFailedPrecondition);
@@ -32,7 +33,7 @@ TEST(Plugin, PluginOfThePreviousApiIsRefusedAsOlder) {
             std::string::npos)
       << s.message();
   EXPECT_NE(s.message().find("it is older"), std::string::npos) << s.message();
-  EXPECT_EQ(VO_STAGE_API_VERSION, 7);
+  EXPECT_EQ(VO_STAGE_API_VERSION, 8);
 }
 
 TEST(Plugin, MissingFileAndNonPluginAreRefused) {

@@ -82,11 +82,21 @@ struct MlOptions {
   /// others, or correlated within one point's observations, shows in it where
   /// a single variance factor averages it away.
   std::string covariance_scaling = "none";
+  /// Calibration of the reported Sigma_M (issue 16; not in the seeds): with
+  /// "residual" or "sandwich" the reported covariance uses the factor
+  /// max(1, residual_factor_gain * cost / redundancy) instead of
+  /// max(1, cost / redundancy); the fit's own covariance (the latter) stays
+  /// what residual tests subtract (MotionEstimate::covariance_calibration),
+  /// so the trajectory does not depend on the gain. Measured in
+  /// docs/results.md "Session 16": the a posteriori factor of best's fits is
+  /// below 1 at 0-5 DN, so without a gain Sigma_M does not grow with noise.
+  double residual_factor_gain = 1.0;  ///< [1, 10]
 
   template <class V>
   void ForEachField(V& v) {
     v("residual", residual);
     v("covariance_scaling", covariance_scaling);
+    v("residual_factor_gain", residual_factor_gain);
     v("max_iterations", max_iterations);
     v("convergence_threshold", convergence_threshold);
     v("translation_scale", translation_scale);
@@ -104,6 +114,8 @@ struct MlOptions {
     VO_VALIDATE(covariance_scaling == "none" || covariance_scaling == "residual" ||
                     covariance_scaling == "sandwich",
                 "covariance_scaling", covariance_scaling);
+    VO_VALIDATE(residual_factor_gain >= 1.0 && residual_factor_gain <= 10.0,
+                "residual_factor_gain", residual_factor_gain);
     VO_VALIDATE(max_iterations >= 1, "max_iterations", max_iterations);
     VO_VALIDATE(convergence_threshold > 0.0, "convergence_threshold", convergence_threshold);
     VO_VALIDATE(translation_scale > 0.0, "translation_scale", translation_scale);
