@@ -12,8 +12,7 @@
 # other builds in the tree can interleave), then runs ctest. With an argument, only
 # the test executables whose target name (vo_<folder>_<name>_test) matches the
 # regex are built and run, two at a time (CI runs a representative subset this
-# way). Any
-# sanitizer report fails the test that produced it (halt_on_error,
+# way). Any sanitizer report fails the test that produced it (halt_on_error,
 # -fno-sanitize-recover=undefined).
 set -euo pipefail
 cd "$(dirname "$0")/.."

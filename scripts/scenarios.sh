@@ -104,35 +104,10 @@ if [[ "$TABLE_ONLY" == 0 ]]; then
   wait || true
 fi
 
-printf '%s\n' "${RUNS[@]}" | python3 -c '
+printf '%s\n' "${RUNS[@]}" | PYTHONPATH="scripts${PYTHONPATH:+:$PYTHONPATH}" python3 -c '
 import json, math, os, sys
 
-def read_kitti(path):
-    poses = []
-    with open(path) as f:
-        for line in f:
-            v = [float(x) for x in line.split()]
-            if len(v) == 12:
-                poses.append(([v[0:3], v[4:7], v[8:11]], [v[3], v[7], v[11]]))
-    return poses
-
-def mul(A, B):
-    return [[sum(A[i][k] * B[k][j] for k in range(3)) for j in range(3)] for i in range(3)]
-
-def tr(A):
-    return [list(r) for r in zip(*A)]
-
-def mulv(A, x):
-    return [sum(A[i][k] * x[k] for k in range(3)) for i in range(3)]
-
-def rel(a, b):  # T_a^-1 T_b
-    Rat = tr(a[0])
-    d = [b[1][i] - a[1][i] for i in range(3)]
-    return mul(Rat, b[0]), mulv(Rat, d)
-
-def angle_deg(R):
-    c = max(-1.0, min(1.0, 0.5 * (R[0][0] + R[1][1] + R[2][2] - 1.0)))
-    return math.degrees(math.acos(c))
+from wrong_successes import angle_deg, mul, read_kitti, rel, tr
 
 def fmt(x, spec):
     return "n/a" if x is None else format(x, spec)

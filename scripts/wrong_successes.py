@@ -18,34 +18,71 @@ import csv
 import math
 import sys
 
-import numpy as np
-
 ROT_DEG = 1.0
 TRANS_FRAC = 0.10
 STEP_FLOOR_M = 0.05
 CONFIDENT = 44.0
 
 
-def poses(path):
-    out = []
+# Poses as (R, t) with R a list of rows; plain Python, no numpy (the tool and
+# scripts/scenarios.sh, which imports these, run on any python3).
+def read_kitti(path):
+    poses = []
     with open(path) as f:
         for line in f:
             v = [float(x) for x in line.split()]
-            if len(v) != 12:
-                continue
-            t = np.eye(4)
-            t[:3, :] = np.array(v).reshape(3, 4)
-            out.append(t)
-    return out
+            if len(v) == 12:
+                poses.append(([v[0:3], v[4:7], v[8:11]], [v[3], v[7], v[11]]))
+    return poses
 
 
-def rot_log(r):
-    c = max(-1.0, min(1.0, (np.trace(r) - 1.0) / 2.0))
-    a = math.acos(c)
-    w = np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]])
-    if a < 1e-9:
-        return 0.5 * w
-    return a / (2.0 * math.sin(a)) * w
+def mul(A, B):
+    return [[sum(A[i][k] * B[k][j] for k in range(3)) for j in range(3)] for i in range(3)]
+
+
+def tr(A):
+    return [list(r) for r in zip(*A)]
+
+
+def mulv(A, x):
+    return [sum(A[i][k] * x[k] for k in range(3)) for i in range(3)]
+
+
+def rel(a, b):  # T_a^-1 T_b
+    Rat = tr(a[0])
+    d = [b[1][i] - a[1][i] for i in range(3)]
+    return mul(Rat, b[0]), mulv(Rat, d)
+
+
+def angle_deg(R):
+    c = max(-1.0, min(1.0, 0.5 * (R[0][0] + R[1][1] + R[2][2] - 1.0)))
+    return math.degrees(math.acos(c))
+
+
+def rot_log(R):
+    a = math.radians(angle_deg(R))
+    w = [R[2][1] - R[1][2], R[0][2] - R[2][0], R[1][0] - R[0][1]]
+    k = 0.5 if a < 1e-9 else a / (2.0 * math.sin(a))
+    return [k * x for x in w]
+
+
+def mahalanobis2(C, e):
+    """e^T C^-1 e by Cholesky; None when C is not positive definite."""
+    n = len(e)
+    L = [[0.0] * n for _ in range(n)]
+    for i in range(n):
+        for j in range(i + 1):
+            s = C[i][j] - sum(L[i][k] * L[j][k] for k in range(j))
+            if i == j:
+                if not s > 0.0:
+                    return None
+                L[i][i] = math.sqrt(s)
+            else:
+                L[i][j] = s / L[j][j]
+    y = []
+    for i in range(n):
+        y.append((e[i] - sum(L[i][k] * y[k] for k in range(i))) / L[i][i])
+    return sum(x * x for x in y)
 
 
 def covariances(path):
@@ -55,53 +92,49 @@ def covariances(path):
             for line in f:
                 v = line.split()
                 if len(v) == 37:
-                    cov[int(v[0])] = np.array([float(x) for x in v[1:]]).reshape(6, 6)
+                    x = [float(t) for t in v[1:]]
+                    cov[int(v[0])] = [x[6 * r:6 * r + 6] for r in range(6)]
     except OSError:
         pass
     return cov
 
 
 def success_flags(path):
+    """stats.csv's success column, one flag per row (frame 0 first)."""
     with open(path) as f:
-        rows = list(csv.DictReader(f))
-    return {int(r["frame"]): r["success"] in ("1", "true") for r in rows}
+        return [r["success"] in ("1", "true") for r in csv.DictReader(f)]
 
 
 def analyse(run):
-    est = poses(f"{run}/trajectory_kitti.txt")
-    gt = poses(f"{run}/ground_truth_kitti.txt")
+    est = read_kitti(f"{run}/trajectory_kitti.txt")
+    gt = read_kitti(f"{run}/ground_truth_kitti.txt")
     ok = success_flags(f"{run}/stats.csv")
     cov = covariances(f"{run}/covariance.txt")
-    n = min(len(est), len(gt))
+    n = min(len(est), len(gt), len(ok))
     wrong, confident, failed, longest, streak, succ = [], 0, 0, 0, 0, 0
     for k in range(1, n):
-        if not ok.get(k, False):
+        if not ok[k]:
             failed += 1
             streak += 1
             longest = max(longest, streak)
             continue
         streak = 0
         succ += 1
-        m_est = np.linalg.inv(est[k - 1]) @ est[k]
-        m_gt = np.linalg.inv(gt[k - 1]) @ gt[k]
-        d = np.linalg.inv(m_est) @ m_gt
-        rot = rot_log(d[:3, :3])
-        trans = d[:3, 3]
-        step = np.linalg.norm(m_gt[:3, 3])
-        rot_deg = math.degrees(np.linalg.norm(rot))
-        trans_rel = np.linalg.norm(trans) / max(step, STEP_FLOOR_M)
+        Re, te = rel(est[k - 1], est[k])
+        Rg, tg = rel(gt[k - 1], gt[k])
+        # T_est^-1 T_true: rotation Re^T Rg, translation Re^T (tg - te).
+        Rd = mul(tr(Re), Rg)
+        trans = mulv(tr(Re), [tg[i] - te[i] for i in range(3)])
+        step = math.sqrt(sum(x * x for x in tg))
+        rot_deg = angle_deg(Rd)
+        trans_rel = math.sqrt(sum(x * x for x in trans)) / max(step, STEP_FLOOR_M)
         if rot_deg <= ROT_DEG and trans_rel <= TRANS_FRAC:
             continue
-        maha = float("nan")
-        if k in cov:
-            e = np.concatenate([rot, trans])
-            try:
-                maha = float(e @ np.linalg.solve(cov[k], e))
-            except np.linalg.LinAlgError:
-                pass
-        if maha > CONFIDENT:
+        maha = mahalanobis2(cov[k], rot_log(Rd) + trans) if k in cov else None
+        if maha is not None and maha > CONFIDENT:
             confident += 1
-        wrong.append(f"{k}:{rot_deg:.2f}/{100 * trans_rel:.1f}/{maha:.0f}")
+        shown = "nan" if maha is None else f"{maha:.0f}"
+        wrong.append(f"{k}:{rot_deg:.2f}/{100 * trans_rel:.1f}/{shown}")
     print(run, f"succ={succ} failed={failed} run={longest} wrong={len(wrong)}",
           f"confident={confident}", " ".join(wrong))
 

@@ -851,7 +851,7 @@ Status MlSolverImpl::DoSolve(const MotionProblem& problem, MotionEstimate* out) 
   T_curr_prev.linear() = R;
   T_curr_prev.translation() = T;
   out->T_prev_curr = T_curr_prev.inverse();
-  out->covariance = calibration == 1.0 ? cov : Matrix6d(calibration * cov);
+  out->covariance = calibration * cov;  // exact when calibration is 1
   out->covariance_calibration = calibration;
   out->covariance_valid = true;
   out->cost = cost;

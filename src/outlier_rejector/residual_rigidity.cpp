@@ -43,9 +43,7 @@ Status ResidualRigidityRejector::DoReject(const RejectionInput& input,
                         std::isfinite(motion.covariance_calibration);
   // The fit's own covariance: a calibration gain on the reported one is not
   // part of the residuals' statistics (MotionEstimate::covariance_calibration).
-  const Matrix6d fit_covariance = motion.covariance_calibration == 1.0
-                                      ? motion.covariance
-                                      : Matrix6d(motion.covariance / motion.covariance_calibration);
+  const Matrix6d fit_covariance = motion.covariance / motion.covariance_calibration;
   const auto& prev = *input.prev;
   const auto& curr = *input.curr;
   int alive = 0;

@@ -89,7 +89,8 @@ struct MlOptions {
   /// what residual tests subtract (MotionEstimate::covariance_calibration),
   /// so the trajectory does not depend on the gain. Measured in
   /// docs/results.md "Session 16": the a posteriori factor of best's fits is
-  /// below 1 at 0-5 DN, so without a gain Sigma_M does not grow with noise.
+  /// mostly below 1 at 0-5 DN, so without a gain Sigma_M hardly grows with
+  /// the noise.
   double residual_factor_gain = 1.0;  ///< [1, 10]
 
   template <class V>
