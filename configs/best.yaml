@@ -83,7 +83,16 @@ tracker:
   # move under 5 cm (the wrong-success rule's floor) by Lucas-Kanade instead;
   # town seed 3's stop: 4 confident wrong successes -> 0 (docs/results.md
   # "Session 15"); kitti-06 never that slow: byte-identical.
-  options: { box_sigma_multiplier: 1.0, refine: auto, slow_refine: lk }
+  # refine_right slow (issue 12, session 17; not in the thesis): on those slow
+  # steps (sharp or blurred) the right observation is re-found from the
+  # previous right patch too, so the current disparity is the previous one plus
+  # a measured change rather than a second integer stereo match: 300 frames,
+  # seeds 1-3, t_err town 0.139/0.062/0.082 -> 0.132/0.057/0.081, handheld
+  # 0.306/0.358/0.321 -> 0.169/0.251/0.319, rover 0.087/0.150/0.137 ->
+  # 0.090/0.133/0.122, highway and kitti-06 byte-identical; wrong successes
+  # town 0/0/2 -> 0/0/1, town_nuisance 3/4/6 -> 2/3/5 ("all", every refined
+  # frame: town_nuisance seed 3 0.302 -> 0.549 %, not used).
+  options: { box_sigma_multiplier: 1.0, refine: auto, slow_refine: lk, refine_right: slow }
 outlier_rejectors:
   # Johansson 3.7.2 RANSAC-F over the four image pairs, then JPL rigidity test #1
   # (Doc 6.5 p.24) on the 3-D points (F cannot see mismatches along epipolar lines).

@@ -50,8 +50,13 @@ tracker:
   # thesis): at least the thesis' 50 px, 1 sigma of the predicted pixel.
   name: brief_temporal
   # refine auto (issue 12): the same, for the temporal matches. slow_refine lk
-  # as in best.yaml (sharp frames predicted under 5 cm: Lucas-Kanade).
-  options: { box_sigma_multiplier: 1.0, refine: auto, slow_refine: lk }
+  # as in best.yaml (sharp frames predicted under 5 cm: Lucas-Kanade), and
+  # refine_right slow as in best.yaml (session 17: t_err town 0.147/0.056/0.055
+  # -> 0.141/0.052/0.053, handheld 0.159/0.370/0.148 -> 0.171/0.218/0.171, rover
+  # 0.079/0.167/0.125 -> 0.094/0.148/0.113, town_nuisance 0.624/0.489/0.680 ->
+  # 0.645/0.468/0.669, highway and kitti-06 byte-identical; wrong successes
+  # town_nuisance 9/9/5 -> 10/8/5, the rest unchanged).
+  options: { box_sigma_multiplier: 1.0, refine: auto, slow_refine: lk, refine_right: slow }
 outlier_rejectors:
   - { name: ransac_f }
   # residual_rigidity after each fit (issue 12, session 10; not in the thesis;

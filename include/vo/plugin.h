@@ -20,7 +20,7 @@
 /// Major version of the stage API. Bumped on any incompatible change to the
 /// stage interfaces, types.h or registry.h; plugins built for another major
 /// version are refused.
-#define VO_STAGE_API_VERSION 8
+#define VO_STAGE_API_VERSION 9
 
 #if defined(_WIN32)
 #define VO_PLUGIN_EXPORT __declspec(dllexport)

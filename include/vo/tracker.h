@@ -50,10 +50,17 @@ struct TrackingOutput {
   /// to both current observations of the match (left and right, the disparity
   /// kept) and moves the current point sideways with it, for this motion only.
   std::vector<Eigen::Vector2d> curr_offset;
+  /// Optional with curr_offset (empty: none; else one entry per match, px,
+  /// |.| <= 16): the right observation's own correction, measured in the
+  /// right images (brief_temporal `refine_right`). The pipeline then moves
+  /// the right observation by it instead of by curr_offset and triangulates
+  /// the current point again from the two corrected observations.
+  std::vector<Eigen::Vector2d> curr_right_offset;
   void clear() {
     matches.clear();
     curr_left.clear();
     curr_offset.clear();
+    curr_right_offset.clear();
   }
 };
 
@@ -70,6 +77,9 @@ class Tracker : public Stage {
 
  private:
   virtual Status DoTrack(const TrackingInput& input, TrackingOutput* out) = 0;
+  // Track()'s postcondition on curr_offset / curr_right_offset.
+  Status CheckOffsets(const std::vector<Eigen::Vector2d>& offsets, const char* field,
+                      std::size_t num_matches) const;
 };
 
 }  // namespace vo

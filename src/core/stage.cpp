@@ -104,15 +104,24 @@ Status Tracker::Track(const TrackingInput& input, TrackingOutput* out) {
       return InternalError("Tracker '" + name() + "': match refers to a missing feature");
     }
   }
-  if (!out->curr_offset.empty()) {
-    if (mode() != TrackerMode::kMatchStereoFeatures || out->curr_offset.size() != out->matches.size()) {
-      return InternalError("Tracker '" + name() +
-                           "': curr_offset needs kMatchStereoFeatures and one entry per match");
-    }
-    for (const Eigen::Vector2d& o : out->curr_offset) {
-      if (!o.allFinite() || o.cwiseAbs().maxCoeff() > 16.0) {
-        return InternalError("Tracker '" + name() + "': curr_offset entry not finite or beyond 16 px");
-      }
+  VO_RETURN_IF_ERROR(CheckOffsets(out->curr_offset, "curr_offset", out->matches.size()));
+  if (!out->curr_right_offset.empty() && out->curr_offset.empty()) {
+    return InternalError("Tracker '" + name() + "': curr_right_offset without curr_offset");
+  }
+  return CheckOffsets(out->curr_right_offset, "curr_right_offset", out->matches.size());
+}
+
+Status Tracker::CheckOffsets(const std::vector<Eigen::Vector2d>& offsets, const char* field,
+                             std::size_t num_matches) const {
+  if (offsets.empty()) return OkStatus();
+  if (mode() != TrackerMode::kMatchStereoFeatures || offsets.size() != num_matches) {
+    return InternalError("Tracker '" + name() + "': " + field +
+                         " needs kMatchStereoFeatures and one entry per match");
+  }
+  for (const Eigen::Vector2d& o : offsets) {
+    if (!o.allFinite() || o.cwiseAbs().maxCoeff() > 16.0) {
+      return InternalError("Tracker '" + name() + "': " + field +
+                           " entry not finite or beyond 16 px");
     }
   }
   return OkStatus();

@@ -200,6 +200,22 @@ void ShiftObservation(const Eigen::Vector2d& o, const StereoCamera& camera, Ster
   q->p_cam.x() += o.x() * z / camera.fx;
   q->p_cam.y() += o.y() * z / camera.fy;
 }
+
+// TrackingOutput::curr_right_offset: after ShiftObservation by the left's
+// offset, the right observation moves by the difference `dr` of its own, and
+// the point is triangulated again: on a rectified pinhole X, Y and Z all scale
+// with 1 / disparity, so p_cam scales by s = d / d'; its covariance, depth
+// dominated (Z = fx b / d), by s^4. A non-positive new disparity keeps the
+// left's shift (the disparity unchanged).
+void ShiftRightObservation(const Eigen::Vector2d& dr, StereoFeature* q) {
+  const double d = q->left.uv.x() - q->right.uv.x();
+  const double d_new = d - dr.x();
+  if (!(d > 0.0) || !(d_new > 0.0)) return;
+  const double s = d / d_new;
+  q->right.uv += dr;
+  q->p_cam *= s;
+  q->covariance *= s * s * s * s;
+}
 }  // namespace
 
 void HeadFrontEnd::KeepMatches(const TrackingOutput& tout, const PipelineOptions& options,
@@ -215,6 +231,9 @@ void HeadFrontEnd::KeepMatches(const TrackingOutput& tout, const PipelineOptions
     c.P.push_back(p);
     StereoFeature q = curr.stereo[static_cast<std::size_t>(m.curr)];
     if (i < tout.curr_offset.size()) ShiftObservation(tout.curr_offset[i], camera, &q);
+    if (i < tout.curr_right_offset.size()) {
+      ShiftRightObservation(tout.curr_right_offset[i] - tout.curr_offset[i], &q);
+    }
     c.Q.push_back(q);
   }
 }

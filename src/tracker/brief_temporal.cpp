@@ -120,8 +120,11 @@ class BriefTemporalTracker final : public Tracker {
         }
       }
     }
-    const Remeasure method = RefineMethod(prev, curr, input);
+    const bool slow = SlowFrame(prev, curr, input);
+    const Remeasure method = RefineMethod(prev, curr, slow);
     const bool refine = method != Remeasure::kNone;
+    const bool refine_right =
+        refine && (options_.refine_right == "all" || (options_.refine_right == "slow" && SlowStep(input)));
     constexpr int kNone = std::numeric_limits<int>::max();
     std::vector<int> best_j(np, -1), best_cost(np, kNone), second_cost(np, kNone);
     std::vector<int> best_i_for_j(nc, -1), best_cost_for_j(nc, kNone);
@@ -159,12 +162,19 @@ class BriefTemporalTracker final : public Tracker {
       }
       if (options_.mutual && best_i_for_j[j] != i) continue;
       Eigen::Vector2d offset = Eigen::Vector2d::Zero();
-      if (refine && !Refine(prev, curr, i, j, method, &offset)) continue;
+      if (refine && !Refine(prev, curr, i, j, method, false, &offset)) continue;
+      // refine_right (header): the right patch re-found too; where that fails
+      // the right observation moves with the left (the disparity kept).
+      Eigen::Vector2d right_offset = offset;
+      if (refine_right && !Refine(prev, curr, i, j, method, true, &right_offset)) {
+        right_offset = offset;
+      }
       TemporalMatch m;
       m.prev = i;
       m.curr = j;
       out->matches.push_back(m);
       if (refine) out->curr_offset.push_back(offset);
+      if (refine_right) out->curr_right_offset.push_back(right_offset);
     }
     return OkStatus();
   }
@@ -245,42 +255,48 @@ class BriefTemporalTracker final : public Tracker {
     return Remeasure::kNone;
   }
 
-  // The frame's re-measurement (header): kNone, kPatch or kLk.
-  Remeasure RefineMethod(const FrameState& prev, const FrameState& curr,
-                         const TrackingInput& input) const {
-    const bool blurred = prev.left_features.level > 0 || curr.left_features.level > 0;
-    // A measured slow step: a zero-motion guess (the first frame, a recovery)
-    // knows nothing of the speed.
+  // A measured predicted step under slow_step (header). A zero-motion guess
+  // (the first frame, a recovery) knows nothing of the speed.
+  bool SlowStep(const TrackingInput& input) const {
     const bool measured = input.prediction_source == PredictionSource::kConstantVelocity ||
                           input.prediction_source == PredictionSource::kPrior;
-    if (slow_refine_ != Remeasure::kNone && !blurred && measured &&
-        input.T_prev_curr_predicted.translation().norm() < options_.slow_step) {
-      return slow_refine_;
-    }
+    return measured && input.T_prev_curr_predicted.translation().norm() < options_.slow_step;
+  }
+
+  // slow_refine's frame (header): a slow step and both frames sharp.
+  bool SlowFrame(const FrameState& prev, const FrameState& curr,
+                 const TrackingInput& input) const {
+    const bool blurred = prev.left_features.level > 0 || curr.left_features.level > 0;
+    return slow_refine_ != Remeasure::kNone && !blurred && SlowStep(input);
+  }
+
+  // The frame's re-measurement (header): kNone, kPatch or kLk.
+  Remeasure RefineMethod(const FrameState& prev, const FrameState& curr, bool slow) const {
+    if (slow) return slow_refine_;
+    const bool blurred = prev.left_features.level > 0 || curr.left_features.level > 0;
     if (refine_ == Remeasure::kAuto) return blurred ? Remeasure::kPatch : Remeasure::kNone;
     return refine_;
   }
 
-  // refine "patch" / "lk" (header): where the previous feature i's left patch
-  // lies in the current left image near match j's corner, as an offset from it.
-  bool Refine(const FrameState& prev, const FrameState& curr, int i, int j,
-              Remeasure method, Eigen::Vector2d* offset) const {
-    const Eigen::Vector2d& guess = curr.stereo[static_cast<std::size_t>(j)].left.uv;
+  // refine "patch" / "lk" (header): where the previous feature i's patch lies
+  // in the current image of the same side near match j's corner, as an offset
+  // from it; `right` picks the right images (refine_right).
+  bool Refine(const FrameState& prev, const FrameState& curr, int i, int j, Remeasure method,
+              bool right, Eigen::Vector2d* offset) const {
+    const StereoFeature& p = prev.stereo[static_cast<std::size_t>(i)];
+    const StereoFeature& q = curr.stereo[static_cast<std::size_t>(j)];
+    const Eigen::Vector2d& from = right ? p.right.uv : p.left.uv;
+    const Eigen::Vector2d& guess = right ? q.right.uv : q.left.uv;
+    const cv::Mat& ref = right ? prev.right() : prev.left();
+    const cv::Mat& img = right ? curr.right() : curr.left();
     Eigen::Vector2d found;
-    if (method == Remeasure::kLk) {
-      if (!RefineMatchLucasKanade(prev.left(), prev.stereo[static_cast<std::size_t>(i)].left.uv,
-                                  curr.left(), guess, options_.refine_window,
-                                  options_.refine_search, kMatchLucasKanadeIterations, &found)) {
-        return false;
-      }
-      *offset = found - guess;
-      return true;
-    }
-    if (!RefineByPatchSsd(prev.left(), prev.stereo[static_cast<std::size_t>(i)].left.uv,
-                          curr.left(), guess, options_.refine_window, options_.refine_search,
-                          options_.refine_search, &found)) {
-      return false;
-    }
+    const bool ok =
+        method == Remeasure::kLk
+            ? RefineMatchLucasKanade(ref, from, img, guess, options_.refine_window,
+                                     options_.refine_search, kMatchLucasKanadeIterations, &found)
+            : RefineByPatchSsd(ref, from, img, guess, options_.refine_window,
+                               options_.refine_search, options_.refine_search, &found);
+    if (!ok) return false;
     *offset = found - guess;
     return true;
   }

@@ -33,7 +33,7 @@ TEST(Plugin, PluginOfThePreviousApiIsRefusedAsOlder) {
             std::string::npos)
       << s.message();
   EXPECT_NE(s.message().find("it is older"), std::string::npos) << s.message();
-  EXPECT_EQ(VO_STAGE_API_VERSION, 8);
+  EXPECT_EQ(VO_STAGE_API_VERSION, 9);
 }
 
 TEST(Plugin, MissingFileAndNonPluginAreRefused) {

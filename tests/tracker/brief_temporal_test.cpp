@@ -395,12 +395,13 @@ cv::Mat View(const cv::Mat& wide, double dx, double dy) {
   return out;
 }
 
-// One frame of a fronto-parallel plane at disparity 20 px, the view moved by (dx, dy).
-void PlaneFrame(const cv::Mat& wide, double dx, double dy, FrameState* f) {
+// One frame of a fronto-parallel plane at `disparity` px, the view moved by (dx, dy).
+void PlaneFrame(const cv::Mat& wide, double dx, double dy, FrameState* f,
+                double disparity = 20.0) {
   auto det = MakeFastGridDetector();
   auto sm = MakeBriefStereoMatcher();
   ASSERT_TRUE(det.ok() && sm.ok());
-  const cv::Mat l = View(wide, dx, dy), r = View(wide, dx + 20.0, dy);
+  const cv::Mat l = View(wide, dx, dy), r = View(wide, dx + disparity, dy);
   f->left_pyramid = {l};
   f->right_pyramid = {r};
   for (int i = 0; i < 4; ++i) {
@@ -533,6 +534,76 @@ TEST(BriefTemporal, SlowRefineRunsOnlyBelowTheStep) {
   EXPECT_FALSE(MakeBriefTemporalTracker(bad).ok());
 }
 
+// refine_right: the plane comes closer by a fraction of a pixel of disparity
+// (20 -> 20.35 px) while the left view stays; the current corners sit on the
+// pixel grid, so the current disparity as matched is off by ~0.35 px; with the
+// right patch re-found too (curr_right_offset) it is off by hundredths. "slow"
+// runs only on a slow measured step, "all" on every re-measured frame.
+TEST(BriefTemporal, RefineRightMeasuresTheRightImagesOwnMotion) {
+  const cv::Mat wide = Texture(760, 520, 9);
+  const double true_disparity = 20.35;
+  FrameState prev, curr;
+  PlaneFrame(wide, 0.0, 0.0, &prev);
+  PlaneFrame(wide, 0.0, 0.0, &curr, true_disparity);
+  const StereoCamera cam = Cam();
+  struct Result {
+    std::size_t matches = 0, right_offsets = 0;
+    double median_disparity_error = 1e9;
+  };
+  auto run = [&](const std::string& refine_right, const std::string& refine, double step) {
+    BriefTemporalOptions o;
+    o.use_prediction = false;
+    o.refine = refine;
+    o.slow_refine = "lk";
+    o.refine_right = refine_right;
+    auto tr = Make(o);
+    TrackingInput in;
+    in.prev = &prev;
+    in.curr = &curr;
+    in.camera = &cam;
+    in.T_prev_curr_predicted.translation() = Eigen::Vector3d(0.0, 0.0, step);
+    in.prediction_source = PredictionSource::kConstantVelocity;
+    TrackingOutput out;
+    EXPECT_TRUE(tr->Track(in, &out).ok());
+    Result r;
+    r.matches = out.matches.size();
+    r.right_offsets = out.curr_right_offset.size();
+    std::vector<double> e;
+    for (std::size_t k = 0; k < out.matches.size(); ++k) {
+      const StereoFeature& q = curr.stereo[out.matches[k].curr];
+      Eigen::Vector2d l = q.left.uv, rr = q.right.uv;
+      if (k < out.curr_offset.size()) l += out.curr_offset[k], rr += out.curr_offset[k];
+      if (k < out.curr_right_offset.size()) rr += out.curr_right_offset[k] - out.curr_offset[k];
+      e.push_back(std::abs(l.x() - rr.x() - true_disparity));
+    }
+    if (!e.empty()) {
+      std::nth_element(e.begin(), e.begin() + e.size() / 2, e.end());
+      r.median_disparity_error = e[e.size() / 2];
+    }
+    return r;
+  };
+  const Result none = run("none", "none", 0.01);
+  const Result slow = run("slow", "none", 0.01);
+  const Result slow_fast = run("slow", "patch", 0.5);
+  const Result all_fast = run("all", "patch", 0.5);
+  std::printf("current disparity, median error: %.3f px as matched, %.3f px with the right "
+              "re-found (%zu of %zu)\n",
+              none.median_disparity_error, slow.median_disparity_error, slow.right_offsets,
+              slow.matches);
+  ASSERT_GT(none.matches, 200u);
+  EXPECT_EQ(none.right_offsets, 0u);
+  EXPECT_GT(none.median_disparity_error, 0.25);
+  EXPECT_EQ(slow.right_offsets, slow.matches);
+  EXPECT_GT(slow.matches, 0.9 * none.matches);
+  EXPECT_LT(slow.median_disparity_error, 0.05);
+  EXPECT_EQ(slow_fast.right_offsets, 0u);  // refined (patch), but not a slow step
+  EXPECT_EQ(all_fast.right_offsets, all_fast.matches);
+  EXPECT_LT(all_fast.median_disparity_error, 0.15);
+  BriefTemporalOptions bad;
+  bad.refine_right = "left";
+  EXPECT_FALSE(MakeBriefTemporalTracker(bad).ok());
+}
+
 // The stage entry point refuses offsets that do not fit the matches.
 class BadOffsetTracker final : public Tracker {
  public:
@@ -547,6 +618,15 @@ class BadOffsetTracker final : public Tracker {
     if (mode_ == 0) out->curr_offset.assign(2, Eigen::Vector2d::Zero());  // wrong size
     if (mode_ == 1) out->curr_offset.assign(1, Eigen::Vector2d(40.0, 0.0));  // too far
     if (mode_ == 2) out->curr_offset.assign(1, Eigen::Vector2d(0.3, -0.2));  // fine
+    if (mode_ == 3) out->curr_right_offset.assign(1, Eigen::Vector2d(0.3, -0.2));  // no left
+    if (mode_ == 4) {  // right of the wrong size
+      out->curr_offset.assign(1, Eigen::Vector2d(0.3, -0.2));
+      out->curr_right_offset.assign(2, Eigen::Vector2d(0.3, -0.2));
+    }
+    if (mode_ == 5) {  // fine
+      out->curr_offset.assign(1, Eigen::Vector2d(0.3, -0.2));
+      out->curr_right_offset.assign(1, Eigen::Vector2d(0.1, -0.2));
+    }
     return OkStatus();
   }
   int mode_;
@@ -559,7 +639,7 @@ TEST(BriefTemporal, TrackerOffsetsAreChecked) {
   PlaneFrame(wide, 1.0, 0.0, &curr);
   ASSERT_FALSE(prev.stereo.empty());
   const StereoCamera cam = Cam();
-  for (int mode = 0; mode < 3; ++mode) {
+  for (int mode = 0; mode < 6; ++mode) {
     BadOffsetTracker t(mode);
     TrackingInput in;
     in.prev = &prev;
@@ -567,9 +647,10 @@ TEST(BriefTemporal, TrackerOffsetsAreChecked) {
     in.camera = &cam;
     TrackingOutput out;
     const Status s = t.Track(in, &out);
-    EXPECT_EQ(s.ok(), mode == 2) << mode << ": " << s.message();
+    EXPECT_EQ(s.ok(), mode == 2 || mode == 5) << mode << ": " << s.message();
     if (!s.ok()) {
-      EXPECT_NE(s.message().find("curr_offset"), std::string::npos) << s.message();
+      EXPECT_NE(s.message().find(mode >= 3 ? "curr_right_offset" : "curr_offset"), std::string::npos)
+          << s.message();
     }
   }
 }

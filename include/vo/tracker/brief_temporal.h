@@ -70,6 +70,20 @@ struct BriefTemporalOptions {
   /// 1.2 mm sigma); in motion the grid phases differ from feature to feature.
   std::string slow_refine = "none";
   double slow_step = 0.05;         ///< m, > 0
+  /// The right observation too (issue 12, stops; not in the thesis): "none"
+  /// (the current right corner moves with the left correction, so the current
+  /// disparity is the current frame's own stereo match), "slow" (when a
+  /// match is re-measured and the measured predicted step is under slow_step,
+  /// sharp or blurred) or "all" (whenever a match is re-measured): the
+  /// previous right feature's patch is re-found in the current right image by
+  /// the frame's method, and the pipeline moves the right observation by that
+  /// (TrackingOutput::curr_right_offset, the point re-triangulated). Both
+  /// current observations are then the previous ones plus a measured image
+  /// motion, so a small step's estimate no longer carries two independent
+  /// stereo measurements: on sharp images their integer disparities put
+  /// 3-5 mm into standing frames (town seed 3, frames 145-148, 1.2 mm sigma).
+  /// Where the right patch is not found the right moves with the left.
+  std::string refine_right = "none";
   int refine_window = 15;          ///< px, odd, [3, 41]
   int refine_search = 5;           ///< px, [1, 16]
 
@@ -86,6 +100,7 @@ struct BriefTemporalOptions {
     v("refine", refine);
     v("slow_refine", slow_refine);
     v("slow_step", slow_step);
+    v("refine_right", refine_right);
     v("refine_window", refine_window);
     v("refine_search", refine_search);
   }
@@ -102,6 +117,8 @@ struct BriefTemporalOptions {
     VO_VALIDATE(slow_refine == "none" || slow_refine == "patch" || slow_refine == "lk",
                 "slow_refine", slow_refine);
     VO_VALIDATE(std::isfinite(slow_step) && slow_step > 0.0, "slow_step", slow_step);
+    VO_VALIDATE(refine_right == "none" || refine_right == "slow" || refine_right == "all",
+                "refine_right", refine_right);
     VO_VALIDATE(refine_window >= 3 && refine_window <= 41 && refine_window % 2 == 1,
                 "refine_window", refine_window);
     VO_VALIDATE(refine_search >= 1 && refine_search <= 16, "refine_search", refine_search);
