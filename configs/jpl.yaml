@@ -28,13 +28,28 @@ detector:
   # unchanged to 3 digits; town_nuisance wrong successes 5/2/4 -> 6/3/4.
   # Chosen on highway seed 1 (60 / 80 / 100 / 120 / 160: 26 / 10 / 1 / 0 / 0
   # failed, kitti-06 0.996 / 0.996 / 0.999 / 1.056 / 1.077 %).
-  options: { grid_rows: 10, grid_cols: 10, max_features: 200, min_features: 100 }
+  # min_features 120 (session 17, with the tracker's LM exits below, which pay
+  # for it): highway 0.451/0.189/0.233 -> 0.255/0.173/0.187 % (seed 1 was 2.3x
+  # best's t_err, now 1.3x), town_nuisance 0.431/0.242/0.312 -> 0.315/0.211/0.232
+  # with wrong successes 6/3/4 -> 2/3/0; town 0.071/0.064/0.064 ->
+  # 0.075/0.071/0.069, rover 0.119/0.146/0.122 -> 0.110/0.175/0.110, handheld
+  # 0.140/0.137/0.136 -> 0.142/0.149/0.139; kitti-06 0.9987 -> 1.034 %.
+  # Highway without the exits at 120 / 140 / 160 / 200: seed 1 0.264 / 0.206 /
+  # 0.170 / 0.122 %, kitti-06 1.056 / 1.076 / 1.077 / 1.026 %, but 22.6 / 25.6 /
+  # 29.8 / 34.9 ms per frame in vo_run (100: 20.1).
+  options: { grid_rows: 10, grid_cols: 10, max_features: 200, min_features: 120 }
 stereo_matcher:
   name: pyramid_correlation
   options: { levels: [ 1, 0 ] }
 tracker:
   name: predicted_correlation
-  options: { refine: homography }
+  # LM early exits (issue 17, session 17; not in the seeds, whose mrqmin runs
+  # on until a tiny step): a level ends on a decrease under 1e-3 of the cost or
+  # after 2 rejected steps in a row; the LM had rejected 49459 trial steps
+  # against 26804 accepted on kitti-06. Alone: tracker 11.8 -> 7.9 ms,
+  # pipeline 18.3 -> 14.9 ms per kitti-06 frame (pipeline_benchmark), kitti-06
+  # 0.9987 -> 0.9899 %; on the scenarios within their seed-to-seed spread.
+  options: { refine: homography, cost_tolerance: 0.001, max_rejections: 2 }
 outlier_rejectors:
   - rigidity
   - residual_rigidity

@@ -91,6 +91,8 @@ Status PredictedCorrelationOptions::Validate() const {
   VO_VALIDATE(std::isfinite(max_refine_shift) && max_refine_shift > 0.0, "max_refine_shift",
               max_refine_shift);
   VO_VALIDATE(max_iterations >= 1 && max_iterations <= 200, "max_iterations", max_iterations);
+  VO_VALIDATE(cost_tolerance >= 0.0 && cost_tolerance < 1.0, "cost_tolerance", cost_tolerance);
+  VO_VALIDATE(max_rejections >= 0 && max_rejections <= 200, "max_rejections", max_rejections);
   VO_VALIDATE(std::isfinite(min_noise_sigma) && min_noise_sigma > 0.0, "min_noise_sigma",
               min_noise_sigma);
   return OkStatus();
@@ -546,6 +548,7 @@ class PredictedCorrelationTracker final : public Tracker {
       double cost = 0.0;
       for (double e : res) cost += e * e;
       double lambda = 1e-3;
+      int rejections = 0;
       for (int it = 0; it < options_.max_iterations; ++it) {
         Matrix10d H = ne.H;
         Vector10d b = ne.b;
@@ -568,16 +571,20 @@ class PredictedCorrelationTracker final : public Tracker {
           for (double e : res_try) cost_try += e * e;
         }
         if (ok && cost_try < cost) {
+          const bool negligible = cost - cost_try < options_.cost_tolerance * cost;
           th = th_try;
           cost = cost_try;
+          rejections = 0;
           lambda = std::max(lambda * 0.1, 1e-9);
           if (!Evaluate(C, xs, templ, uref, th, &res, &ne, nullptr)) return false;
-          if (delta.segment<2>(4).norm() < 1e-4 && delta.head<4>().cwiseAbs().maxCoeff() < 1e-5) {
+          if (negligible ||
+              (delta.segment<2>(4).norm() < 1e-4 && delta.head<4>().cwiseAbs().maxCoeff() < 1e-5)) {
             break;
           }
         } else {
           lambda *= 10.0;
           if (lambda > 1e8) break;
+          if (options_.max_rejections > 0 && ++rejections >= options_.max_rejections) break;
         }
       }
       warp.A << th[0], th[1], th[2], th[3];

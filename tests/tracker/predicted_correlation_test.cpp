@@ -318,6 +318,36 @@ TEST_F(PredictedCorrelationScene, PerspectiveDistortionRefinementHelps) {
   EXPECT_EQ(homography.wrong, 0);
 }
 
+// The LM's early exits (cost_tolerance, max_rejections; issue 17) end a level
+// on a negligible decrease or after a couple of rejected steps: on the
+// perspective and the noisy scene the refined positions stay as accurate as
+// with the full iterations (measured: the mean errors agree to 1e-4 px,
+// 0.0178 / 0.0614 px without / with 3 DN noise).
+TEST_F(PredictedCorrelationScene, LmEarlyExitsKeepTheAccuracy) {
+  const Eigen::Isometry3d T = Pose({0.02, 0.03, 0.10}, {0.05, 0.0, 0.30});
+  PredictedCorrelationOptions quick = WithRefine("homography");
+  quick.cost_tolerance = 1e-3;
+  quick.max_rejections = 2;
+  for (double noise : {0.0, 3.0}) {
+    const Stats full = Track(WithRefine("homography"), T, T, Cov(0.005, 0.02), noise);
+    const Stats fast = Track(quick, T, T, Cov(0.005, 0.02), noise);
+    Print("perspective, noise " + std::to_string(noise) + ", full LM", full);
+    Print("perspective, noise " + std::to_string(noise) + ", LM early exits", fast);
+    EXPECT_GE(fast.SuccessRate(), full.SuccessRate() - 0.01) << noise;
+    EXPECT_LT(fast.mean_error, full.mean_error + 0.01) << noise;
+    EXPECT_EQ(fast.wrong, full.wrong) << noise;
+  }
+  auto bad = [](auto mutate) {
+    PredictedCorrelationOptions b;
+    mutate(b);
+    return !MakePredictedCorrelationTracker(b).ok();
+  };
+  EXPECT_TRUE(bad([](auto& b) { b.cost_tolerance = 1.0; }));
+  EXPECT_TRUE(bad([](auto& b) { b.cost_tolerance = -1e-3; }));
+  EXPECT_TRUE(bad([](auto& b) { b.max_rejections = -1; }));
+  EXPECT_TRUE(bad([](auto& b) { b.max_rejections = 201; }));
+}
+
 // Image noise: still accurate, and the reported covariance is of the right
 // order (mean NEES of a 2-D error is 2 for a calibrated covariance).
 TEST_F(PredictedCorrelationScene, NoisyImagesCovarianceOrder) {

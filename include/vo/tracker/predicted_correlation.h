@@ -78,6 +78,14 @@ struct PredictedCorrelationOptions {
   double refine_min_score = 0.85;  ///< accept refinement when warped-patch score >= this, [-1, 1]
   double max_refine_shift = 1.5;   ///< px, reject a refinement moving farther than this from correlation, > 0
   int max_iterations = 15;         ///< LM iterations per level, [1, 200]
+  /// Early exits of that LM (issue 17; not in the seeds, whose mrqmin runs
+  /// its iterations or stops on a tiny step): a level ends after an accepted
+  /// step that lowers the cost by less than cost_tolerance of it (0 = off),
+  /// or after max_rejections rejected steps in a row (0 = off: until lambda
+  /// exceeds 1e8 or the iterations run out). On kitti-06 the LM rejected 49459
+  /// trial steps against 26804 accepted ones, mostly at the end of a level.
+  double cost_tolerance = 0.0;     ///< [0, 1)
+  int max_rejections = 0;          ///< [0, 200]
   /// Floor of the residual sigma used for the refined covariance, grey levels
   /// (8-bit quantisation alone is 0.29), > 0.
   double min_noise_sigma = 0.5;
@@ -103,6 +111,8 @@ struct PredictedCorrelationOptions {
     v("refine_min_score", refine_min_score);
     v("max_refine_shift", max_refine_shift);
     v("max_iterations", max_iterations);
+    v("cost_tolerance", cost_tolerance);
+    v("max_rejections", max_rejections);
     v("min_noise_sigma", min_noise_sigma);
   }
   Status Validate() const;
