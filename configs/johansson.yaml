@@ -35,7 +35,15 @@ detector:
   # settle_first_frame (not in the thesis; issue 12): starved cells of the first
   # frame lower their threshold until filled, instead of one step per frame
   # (town_nuisance started with 19-44 corners). docs/results.md "Session 15".
-  options: { grid_rows: 4, grid_cols: 8, target_per_cell: 25, descriptor: brief, detect_level: -1, settle_first_frame: true }
+  # target_per_cell 32 (session 17; the thesis' grid leaves the target open,
+  # 25 before): town_nuisance seed 3 was 2.2x best's t_err (0.669 %), now
+  # 0.654/0.488/0.472 (was 0.645/0.468/0.669); town 0.141/0.052/0.053 ->
+  # 0.172/0.031/0.055, highway 0.331/0.145/0.187 -> 0.266/0.131/0.187, rover
+  # 0.094/0.148/0.113 -> 0.083/0.182/0.095, handheld 0.171/0.218/0.171 ->
+  # 0.172/0.212/0.277; kitti-06 0.654 -> 0.645 %; 5.02 -> 5.81 ms per frame
+  # (pipeline_benchmark). 40: nuisance 0.524/0.550/0.390, kitti-06 0.616 %, but
+  # 6.66 ms (+33 %). Chosen on town_nuisance; the rest are checks.
+  options: { grid_rows: 4, grid_cols: 8, target_per_cell: 32, descriptor: brief, detect_level: -1, settle_first_frame: true }
 stereo_matcher:
   name: brief_stereo
   # subpixel auto (not in the thesis; issue 12): only when the corners come from
