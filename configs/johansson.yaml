@@ -25,6 +25,11 @@ pipeline:
   # town_nuisance seeds 1-3; wrong successes at stops there: best 23/21/24 ->
   # 10/7/4, johansson 21/22/25 -> 3/5/4, jpl 19/17/19 -> 4/5/3.
   stationary_gate: 40
+  # world_scale_sigma as in best.yaml (issue 16, session 17; covariance_world
+  # only, every trajectory byte-identical): 20 seeds of drive, mean world NEES
+  # at frames 100/200/300, 2 DN 5.72/6.16/6.39, 5 DN 4.91/6.41/7.08 (band of
+  # 20 chi^2_6 4.58-7.61); without it see docs/results.md "Session 17".
+  world_scale_sigma: 0.001
 detector:
   name: fast_grid
   # detect_level -1 (auto, not in the thesis; issue 12): corners are found at
