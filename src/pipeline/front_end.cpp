@@ -5,6 +5,7 @@
 #include <limits>
 #include <utility>
 
+#include "pipeline/observation_shift.h"
 #include "pipeline/stage_call.h"
 #include "vo/geometry/so3.h"
 
@@ -190,33 +191,6 @@ void HeadFrontEnd::RematchTracked(const TrackingOutput& tout, const PipelineOpti
   }
 }
 
-namespace {
-// TrackingOutput::curr_offset: both observations move by `o` (the disparity,
-// hence the depth, kept) and the point sideways with them (rectified pinhole).
-void ShiftObservation(const Eigen::Vector2d& o, const StereoCamera& camera, StereoFeature* q) {
-  q->left.uv += o;
-  q->right.uv += o;
-  const double z = q->p_cam.z();
-  q->p_cam.x() += o.x() * z / camera.fx;
-  q->p_cam.y() += o.y() * z / camera.fy;
-}
-
-// TrackingOutput::curr_right_offset: after ShiftObservation by the left's
-// offset, the right observation moves by the difference `dr` of its own, and
-// the point is triangulated again: on a rectified pinhole X, Y and Z all scale
-// with 1 / disparity, so p_cam scales by s = d / d'; its covariance, depth
-// dominated (Z = fx b / d), by s^4. A non-positive new disparity keeps the
-// left's shift (the disparity unchanged).
-void ShiftRightObservation(const Eigen::Vector2d& dr, StereoFeature* q) {
-  const double d = q->left.uv.x() - q->right.uv.x();
-  const double d_new = d - dr.x();
-  if (!(d > 0.0) || !(d_new > 0.0)) return;
-  const double s = d / d_new;
-  q->right.uv += dr;
-  q->p_cam *= s;
-  q->covariance *= s * s * s * s;
-}
-}  // namespace
 
 void HeadFrontEnd::KeepMatches(const TrackingOutput& tout, const PipelineOptions& options,
                                TrackAttempt* out) {
