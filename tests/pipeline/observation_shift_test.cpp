@@ -7,21 +7,11 @@
 
 #include <gtest/gtest.h>
 
+#include "support/cameras.h"
+
 namespace vo {
 namespace internal {
 namespace {
-
-StereoCamera Camera() {
-  StereoCamera cam;
-  cam.fx = 718.856;
-  cam.fy = 718.856;
-  cam.cx = 607.19;
-  cam.cy = 185.22;
-  cam.baseline = 0.537;
-  cam.width = 1241;
-  cam.height = 376;
-  return cam;
-}
 
 StereoFeature Feature(const StereoCamera& cam, const Eigen::Vector3d& p) {
   StereoFeature f;
@@ -37,7 +27,7 @@ StereoFeature Feature(const StereoCamera& cam, const Eigen::Vector3d& p) {
 // curr_offset: both observations move together; the point follows them at
 // its depth, so it still projects onto both.
 TEST(ObservationShift, BothObservationsKeepTheDisparity) {
-  const StereoCamera cam = Camera();
+  const StereoCamera cam = testing::Kitti06Camera();
   StereoFeature q = Feature(cam, Eigen::Vector3d(1.5, -0.4, 12.0));
   ShiftObservation(Eigen::Vector2d(0.3, -0.2), cam, &q);
   EXPECT_NEAR(q.p_cam.z(), 12.0, 1e-12);
@@ -49,7 +39,7 @@ TEST(ObservationShift, BothObservationsKeepTheDisparity) {
 // grows); the point is the rectified triangulation of the new pair and its
 // covariance grows with the depth's fourth power (here it shrinks: closer).
 TEST(ObservationShift, TheRightAloneRetriangulates) {
-  const StereoCamera cam = Camera();
+  const StereoCamera cam = testing::Kitti06Camera();
   StereoFeature q = Feature(cam, Eigen::Vector3d(1.5, -0.4, 12.0));
   const double d = q.left.uv.x() - q.right.uv.x();
   const Eigen::Matrix3d cov = q.covariance;
@@ -69,7 +59,7 @@ TEST(ObservationShift, TheRightAloneRetriangulates) {
 // A correction that would make the disparity non-positive is refused and
 // leaves the feature as it was.
 TEST(ObservationShift, ANonPositiveDisparityIsRefused) {
-  const StereoCamera cam = Camera();
+  const StereoCamera cam = testing::Kitti06Camera();
   StereoFeature q = Feature(cam, Eigen::Vector3d(0.0, 0.0, 300.0));  // d ~ 1.29 px
   const StereoFeature before = q;
   const double d = q.left.uv.x() - q.right.uv.x();
