@@ -124,7 +124,8 @@ class BriefTemporalTracker final : public Tracker {
     const Remeasure method = RefineMethod(prev, curr, slow);
     const bool refine = method != Remeasure::kNone;
     const bool refine_right =
-        refine && (options_.refine_right == "all" || (options_.refine_right == "slow" && SlowStep(input)));
+        refine && (options_.refine_right == "all" ||
+                   (options_.refine_right == "slow" && SlowStep(input)));
     constexpr int kNone = std::numeric_limits<int>::max();
     std::vector<int> best_j(np, -1), best_cost(np, kNone), second_cost(np, kNone);
     std::vector<int> best_i_for_j(nc, -1), best_cost_for_j(nc, kNone);

@@ -649,8 +649,8 @@ TEST(BriefTemporal, TrackerOffsetsAreChecked) {
     const Status s = t.Track(in, &out);
     EXPECT_EQ(s.ok(), mode == 2 || mode == 5) << mode << ": " << s.message();
     if (!s.ok()) {
-      EXPECT_NE(s.message().find(mode >= 3 ? "curr_right_offset" : "curr_offset"), std::string::npos)
-          << s.message();
+      const char* field = mode >= 3 ? "curr_right_offset" : "curr_offset";
+      EXPECT_NE(s.message().find(field), std::string::npos) << s.message();
     }
   }
 }
