@@ -191,7 +191,6 @@ void HeadFrontEnd::RematchTracked(const TrackingOutput& tout, const PipelineOpti
   }
 }
 
-
 void HeadFrontEnd::KeepMatches(const TrackingOutput& tout, const PipelineOptions& options,
                                TrackAttempt* out) {
   Correspondences& c = out->c;

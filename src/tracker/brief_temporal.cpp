@@ -80,7 +80,10 @@ struct CurrentByRow {
 class BriefTemporalTracker final : public Tracker {
  public:
   explicit BriefTemporalTracker(const BriefTemporalOptions& o)
-      : options_(o), refine_(Parse(o.refine)), slow_refine_(Parse(o.slow_refine)) {}
+      : options_(o),
+        refine_(Parse(o.refine)),
+        slow_refine_(Parse(o.slow_refine)),
+        refine_right_(ParseRight(o.refine_right)) {}
   std::string name() const override { return "brief_temporal"; }
   void WriteOptions(cv::FileStorage* fs) const override { vo::WriteOptions(options_, fs); }
   TrackerMode mode() const override { return TrackerMode::kMatchStereoFeatures; }
@@ -124,8 +127,8 @@ class BriefTemporalTracker final : public Tracker {
     const Remeasure method = RefineMethod(prev, curr, slow);
     const bool refine = method != Remeasure::kNone;
     const bool refine_right =
-        refine && (options_.refine_right == "all" ||
-                   (options_.refine_right == "slow" && SlowStep(input)));
+        refine && (refine_right_ == RightRemeasure::kAll ||
+                   (refine_right_ == RightRemeasure::kSlow && SlowStep(input)));
     constexpr int kNone = std::numeric_limits<int>::max();
     std::vector<int> best_j(np, -1), best_cost(np, kNone), second_cost(np, kNone);
     std::vector<int> best_i_for_j(nc, -1), best_cost_for_j(nc, kNone);
@@ -256,6 +259,19 @@ class BriefTemporalTracker final : public Tracker {
     return Remeasure::kNone;
   }
 
+  // Whether the right observation is re-measured too: `refine_right` (header).
+  enum class RightRemeasure { kNone, kSlow, kAll };
+  static RightRemeasure ParseRight(const std::string& s) {
+    if (s == "slow") return RightRemeasure::kSlow;
+    if (s == "all") return RightRemeasure::kAll;
+    return RightRemeasure::kNone;
+  }
+
+  // Corners from above pyramid level 0 in either frame (FeatureSet::level).
+  static bool Blurred(const FrameState& prev, const FrameState& curr) {
+    return prev.left_features.level > 0 || curr.left_features.level > 0;
+  }
+
   // A measured predicted step under slow_step (header). A zero-motion guess
   // (the first frame, a recovery) knows nothing of the speed.
   bool SlowStep(const TrackingInput& input) const {
@@ -267,15 +283,15 @@ class BriefTemporalTracker final : public Tracker {
   // slow_refine's frame (header): a slow step and both frames sharp.
   bool SlowFrame(const FrameState& prev, const FrameState& curr,
                  const TrackingInput& input) const {
-    const bool blurred = prev.left_features.level > 0 || curr.left_features.level > 0;
-    return slow_refine_ != Remeasure::kNone && !blurred && SlowStep(input);
+    return slow_refine_ != Remeasure::kNone && !Blurred(prev, curr) && SlowStep(input);
   }
 
   // The frame's re-measurement (header): kNone, kPatch or kLk.
   Remeasure RefineMethod(const FrameState& prev, const FrameState& curr, bool slow) const {
     if (slow) return slow_refine_;
-    const bool blurred = prev.left_features.level > 0 || curr.left_features.level > 0;
-    if (refine_ == Remeasure::kAuto) return blurred ? Remeasure::kPatch : Remeasure::kNone;
+    if (refine_ == Remeasure::kAuto) {
+      return Blurred(prev, curr) ? Remeasure::kPatch : Remeasure::kNone;
+    }
     return refine_;
   }
 
@@ -317,6 +333,7 @@ class BriefTemporalTracker final : public Tracker {
 
   BriefTemporalOptions options_;
   Remeasure refine_, slow_refine_;  // options_.refine / slow_refine, parsed
+  RightRemeasure refine_right_;     // options_.refine_right, parsed
 };
 
 }  // namespace

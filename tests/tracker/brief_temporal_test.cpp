@@ -483,6 +483,19 @@ TEST(BriefTemporal, PatchRefinementRecoversAFractionalImageMotion) {
   EXPECT_GT(n_lk, 0.9 * n_none);
 }
 
+// A tracking input between two plane frames whose prediction says only how far
+// the camera moved (`step` m along z) and where that came from.
+TrackingInput StepInput(const FrameState& prev, const FrameState& curr, const StereoCamera& cam,
+                        double step, PredictionSource source) {
+  TrackingInput in;
+  in.prev = &prev;
+  in.curr = &curr;
+  in.camera = &cam;
+  in.T_prev_curr_predicted.translation() = Eigen::Vector3d(0.0, 0.0, step);
+  in.prediction_source = source;
+  return in;
+}
+
 // slow_refine: the re-measurement runs on frames whose measured predicted
 // step is shorter than slow_step (a stop), whatever `refine` says, and not on
 // faster frames or on a zero-motion guess.
@@ -500,14 +513,8 @@ TEST(BriefTemporal, SlowRefineRunsOnlyBelowTheStep) {
     o.slow_refine = "lk";
     o.slow_step = 0.05;
     auto tr = Make(o);
-    TrackingInput in;
-    in.prev = &prev;
-    in.curr = &curr;
-    in.camera = &cam;
-    in.T_prev_curr_predicted.translation() = Eigen::Vector3d(0.0, 0.0, predicted_step);
-    in.prediction_source = source;
     TrackingOutput out;
-    EXPECT_TRUE(tr->Track(in, &out).ok());
+    EXPECT_TRUE(tr->Track(StepInput(prev, curr, cam, predicted_step, source), &out).ok());
     *n = out.matches.size();
     *median_error = MedianMotionError(prev, curr, out, shift);
     return out.curr_offset.size();
@@ -557,14 +564,10 @@ TEST(BriefTemporal, RefineRightMeasuresTheRightImagesOwnMotion) {
     o.slow_refine = "lk";
     o.refine_right = refine_right;
     auto tr = Make(o);
-    TrackingInput in;
-    in.prev = &prev;
-    in.curr = &curr;
-    in.camera = &cam;
-    in.T_prev_curr_predicted.translation() = Eigen::Vector3d(0.0, 0.0, step);
-    in.prediction_source = PredictionSource::kConstantVelocity;
     TrackingOutput out;
-    EXPECT_TRUE(tr->Track(in, &out).ok());
+    EXPECT_TRUE(
+        tr->Track(StepInput(prev, curr, cam, step, PredictionSource::kConstantVelocity), &out)
+            .ok());
     Result r;
     r.matches = out.matches.size();
     r.right_offsets = out.curr_right_offset.size();
