@@ -39,6 +39,49 @@ bool Normalizer(const std::vector<Eigen::Vector2d>& x, const std::vector<int>& i
   return true;
 }
 
+bool RankTwoDenormalised(const Eigen::Matrix<double, 9, 1>& f, const Eigen::Matrix3d& Tc,
+                         const Eigen::Matrix3d& Tp, Eigen::Matrix3d* F);
+
+// A unit vector orthogonal to the 8 columns of M (the null vector of the 8 x
+// 9 system A of a minimal sample), the last column of Q in M = QR by
+// Householder reflections (M = A^T; issue 17, session 19). It replaces the
+// eigenvector of A^T A's smallest eigenvalue (the over-determined path
+// below), which costs a 9 x 9 eigen-decomposition per RANSAC sample and
+// squares A's condition number; on a sample of rank 8 both are the same
+// vector up to sign and rounding. A column with no length left is skipped
+// (rank < 8: some unit vector of the null space).
+Eigen::Matrix<double, 9, 1> NullVectorOf8x9(Eigen::Matrix<double, 9, 8> M) {
+  double v[8][9];
+  double beta[8];
+  for (int j = 0; j < 8; ++j) {
+    double norm2 = 0.0;
+    for (int i = j; i < 9; ++i) norm2 += M(i, j) * M(i, j);
+    const double norm = std::sqrt(norm2);
+    const double alpha = M(j, j) > 0.0 ? -norm : norm;
+    double vv = 0.0;
+    for (int i = j; i < 9; ++i) {
+      v[j][i] = M(i, j) - (i == j ? alpha : 0.0);
+      vv += v[j][i] * v[j][i];
+    }
+    beta[j] = vv > 0.0 ? 2.0 / vv : 0.0;
+    for (int k = j + 1; k < 8; ++k) {
+      double d = 0.0;
+      for (int i = j; i < 9; ++i) d += v[j][i] * M(i, k);
+      d *= beta[j];
+      for (int i = j; i < 9; ++i) M(i, k) -= d * v[j][i];
+    }
+  }
+  Eigen::Matrix<double, 9, 1> q = Eigen::Matrix<double, 9, 1>::Zero();
+  q(8) = 1.0;
+  for (int j = 7; j >= 0; --j) {  // Q e_9 = H_0 H_1 ... H_7 e_9
+    double d = 0.0;
+    for (int i = j; i < 9; ++i) d += v[j][i] * q(i);
+    d *= beta[j];
+    for (int i = j; i < 9; ++i) q(i) -= d * v[j][i];
+  }
+  return q;
+}
+
 // `F_w` (optional): weight each equation by 1 / |gradient| under F_w, which
 // turns the algebraic error into the Sampson (first-order geometric) error.
 bool EightPoint(const std::vector<Eigen::Vector2d>& xc, const std::vector<Eigen::Vector2d>& xp,
@@ -47,13 +90,26 @@ bool EightPoint(const std::vector<Eigen::Vector2d>& xc, const std::vector<Eigen:
   if (idx.size() < 8) return false;
   Eigen::Matrix3d Tc, Tp;
   if (!Normalizer(xc, idx, &Tc) || !Normalizer(xp, idx, &Tp)) return false;
-  Eigen::Matrix<double, 9, 9> AtA = Eigen::Matrix<double, 9, 9>::Zero();
-  for (int i : idx) {
+  const auto equation = [&](int i) {
     const Eigen::Vector3d a = Tc * Eigen::Vector3d(xc[i].x(), xc[i].y(), 1.0);
     const Eigen::Vector3d b = Tp * Eigen::Vector3d(xp[i].x(), xp[i].y(), 1.0);
     Eigen::Matrix<double, 9, 1> row;  // b^T F a = sum_rc b_r F_rc a_c
     row << b(0) * a(0), b(0) * a(1), b(0) * a(2), b(1) * a(0), b(1) * a(1), b(1) * a(2),
         b(2) * a(0), b(2) * a(1), b(2) * a(2);
+    return row;
+  };
+  Eigen::Matrix<double, 9, 1> f;
+  if (idx.size() == 8 && F_w == nullptr) {
+    // A minimal sample: F is the null vector of its 8 x 9 system.
+    Eigen::Matrix<double, 9, 8> At;
+    for (int k = 0; k < 8; ++k) At.col(k) = equation(idx[static_cast<std::size_t>(k)]);
+    f = NullVectorOf8x9(At);
+    if (!f.allFinite()) return false;
+    return RankTwoDenormalised(f, Tc, Tp, F);
+  }
+  Eigen::Matrix<double, 9, 9> AtA = Eigen::Matrix<double, 9, 9>::Zero();
+  for (int i : idx) {
+    const Eigen::Matrix<double, 9, 1> row = equation(i);
     double w = 1.0;
     if (F_w != nullptr) {
       const Eigen::Vector3d pa(xc[i].x(), xc[i].y(), 1.0), pb(xp[i].x(), xp[i].y(), 1.0);
@@ -65,7 +121,13 @@ bool EightPoint(const std::vector<Eigen::Vector2d>& xc, const std::vector<Eigen:
   }
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 9, 9>> es(AtA);
   if (es.info() != Eigen::Success) return false;
-  const Eigen::Matrix<double, 9, 1> f = es.eigenvectors().col(0);  // smallest eigenvalue
+  f = es.eigenvectors().col(0);  // smallest eigenvalue
+  return RankTwoDenormalised(f, Tc, Tp, F);
+}
+
+// F from the normalised system's solution f: rank 2, denormalised, unit norm.
+bool RankTwoDenormalised(const Eigen::Matrix<double, 9, 1>& f, const Eigen::Matrix3d& Tc,
+                         const Eigen::Matrix3d& Tp, Eigen::Matrix3d* F) {
   Eigen::Matrix3d Fn;
   Fn << f(0), f(1), f(2), f(3), f(4), f(5), f(6), f(7), f(8);
   // Rank 2 (F has 7 dof, Johansson 3.7.2): zero the smallest singular value.

@@ -8,6 +8,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <numeric>
 
 #include "correlation/lucas_kanade.h"
@@ -33,28 +35,32 @@ Status CheckDescriptors(const FeatureSet& set, const char* what) {
 }
 
 // Features sorted by row for the box search (their rank: the position in
-// that order), with positions and descriptor rows by rank, and the ranks
-// bucketed by 4-px bands of rows, each band sorted by column, so a box
-// (rows +- max_dy, a disparity range of columns) is found by binary search
-// instead of scanning every feature of its rows (the matcher's hot loop).
+// that order), and the ranks bucketed by 4-px bands of rows, each band sorted
+// by column, so a box (rows +- max_dy, a disparity range of columns) is found
+// without scanning every feature of its rows (the matcher's hot loop). Each feature's column, row, descriptor row, index and
+// rank are stored in that bucket order, so a box's candidates are read
+// sequentially (issue 17, session 19: they were read through the rank).
+// Bucket order: "position" below.
 struct RowIndex {
   static constexpr double kBand = 4.0;  // px of rows per bucket
-  std::vector<int> order;
-  std::vector<double> u, v;
-  std::vector<const std::uint8_t*> rows;
-  std::vector<int> bucket_start;  // bucket b's ranks: [bucket_start[b], bucket_start[b + 1])
-  std::vector<int> bucket_rank;   // ranks, by bucket then column
-  std::vector<double> bucket_u;   // their columns
-  explicit RowIndex(const FeatureSet& set) : order(set.features.size()) {
+  double v_first = 0.0;  // the smallest row
+  std::vector<int> bucket_start;  // bucket b's positions: [bucket_start[b], bucket_start[b + 1])
+  std::vector<int> bucket_rank;   // by position: the rank, the feature's index,
+  std::vector<int> bucket_index;  // column, row and descriptor row
+  std::vector<double> bucket_u, bucket_v;
+  std::vector<const std::uint8_t*> bucket_row;
+  explicit RowIndex(const FeatureSet& set) {
     const std::vector<Feature2D>& f = set.features;
+    std::vector<int> order(f.size());
     std::iota(order.begin(), order.end(), 0);
     std::stable_sort(order.begin(), order.end(),
                      [&](int a, int b) { return f[a].uv.y() < f[b].uv.y(); });
+    std::vector<double> u, v;
     for (int i : order) {
       u.push_back(f[i].uv.x());
       v.push_back(f[i].uv.y());
-      rows.push_back(set.descriptors.ptr<std::uint8_t>(i));
     }
+    if (!v.empty()) v_first = v.front();
     const int n = static_cast<int>(order.size());
     std::vector<int> bucket(static_cast<std::size_t>(n));
     int nb = 0;
@@ -70,28 +76,37 @@ struct RowIndex {
     bucket_start.assign(static_cast<std::size_t>(nb) + 1, 0);
     for (int k = 0; k < n; ++k) ++bucket_start[bucket[k] + 1];
     for (int b = 0; b < nb; ++b) bucket_start[b + 1] += bucket_start[b];
-    for (int r : bucket_rank) bucket_u.push_back(u[r]);
+    for (int r : bucket_rank) {
+      bucket_index.push_back(order[static_cast<std::size_t>(r)]);
+      bucket_u.push_back(u[r]);
+      bucket_v.push_back(v[r]);
+      bucket_row.push_back(set.descriptors.ptr<std::uint8_t>(order[static_cast<std::size_t>(r)]));
+    }
   }
-  // Bucket of row y (monotone in y; v.front() is the smallest row); -1 below
+  // Bucket of row y (monotone in y; v_first is the smallest row); -1 below
   // the first row or for a non-finite y, capped far above the last.
   int Bucket(double y) const {
-    const double q = std::floor((y - v.front()) / kBand);
+    const double q = std::floor((y - v_first) / kBand);
     if (!(q > -1.0)) return -1;
     return q < 1e9 ? static_cast<int>(q) : 1000000000;
   }
-  // Calls visit(rank) for every feature with row in [y_lo, y_hi] and column
-  // in [u_lo, u_hi] (and some just outside: the caller tests the box).
+  // Calls visit(position) for every feature with row in [y_lo, y_hi] and
+  // column in [u_lo, u_hi] (and some just outside: the caller tests the box).
   template <class Visit>
   void ForEachIn(double y_lo, double y_hi, double u_lo, double u_hi, Visit&& visit) const {
-    if (order.empty()) return;
+    if (bucket_u.empty()) return;
     const int nb = static_cast<int>(bucket_start.size()) - 1;
     const int b0 = std::max(0, Bucket(y_lo)), b1 = std::min(nb - 1, Bucket(y_hi));
+    const double* bu = bucket_u.data();
     for (int b = b0; b <= b1; ++b) {
-      const auto first = bucket_u.begin() + bucket_start[b],
-                 last = bucket_u.begin() + bucket_start[b + 1];
-      for (auto it = std::lower_bound(first, last, u_lo); it != last && *it <= u_hi; ++it) {
-        visit(bucket_rank[static_cast<std::size_t>(it - bucket_u.begin())]);
-      }
+      const int first = bucket_start[b], last = bucket_start[b + 1];
+      // The band's first column >= u_lo, as std::lower_bound finds it, by
+      // counting the smaller ones (a band is short: ~10 features; a
+      // vectorised count has none of the binary search's unpredictable
+      // branches, which were a quarter of the matcher's time; session 19).
+      int k = first;
+      for (int j = first; j < last; ++j) k += bu[j] < u_lo ? 1 : 0;
+      for (; k < last && bu[k] <= u_hi; ++k) visit(k);
     }
   }
 };
@@ -205,7 +220,7 @@ class BriefStereoMatcherImpl final : public BriefStereoMatcher {
   };
   // One task's buffers, counts and results.
   struct Chunk {
-    std::vector<int> cand_rank, dist, memo;  // memo: best left of right j (-2: not yet)
+    std::vector<int> cand_pos, dist, memo;  // memo: best left of right j (-2: not yet)
     std::vector<const std::uint8_t*> cand_rows;
     BriefStereoStats stats;
     std::vector<StereoFeature> out;
@@ -217,26 +232,50 @@ class BriefStereoMatcherImpl final : public BriefStereoMatcher {
   // feature and the candidates right ones (d = x - u), else d = u - x.
   Best BestIn(const Context& ctx, const RowIndex& rows, double x, double y,
               const std::uint8_t* desc, bool left_side, Chunk* part) const {
-    part->cand_rank.clear();
-    part->cand_rows.clear();
+    // Candidates are written unconditionally and counted when inside the box
+    // (no branch on the box test: its outcome is not predictable); a box
+    // visits each position once, so at most rows.size() of them.
+    const std::size_t cap = rows.bucket_u.size();
+    if (part->cand_pos.size() < cap) {
+      part->cand_pos.resize(cap);
+      part->cand_rows.resize(cap);
+      part->dist.resize(cap);
+    }
+    int* pos = part->cand_pos.data();
+    const std::uint8_t** cand = part->cand_rows.data();
+    int n = 0;
     // Column range of the disparity window, widened by 1 px (tested exactly below).
     const double u_lo = (left_side ? x - ctx.d_max : x + ctx.d_min) - 1.0;
     const double u_hi = (left_side ? x - ctx.d_min : x + ctx.d_max) + 1.0;
     rows.ForEachIn(y - options_.max_dy, y + options_.max_dy, u_lo, u_hi, [&](int k) {
-      const double d = left_side ? x - rows.u[k] : rows.u[k] - x;
-      const double dy = left_side ? y - rows.v[k] : rows.v[k] - y;
-      if (d >= ctx.d_min && d <= ctx.d_max && std::abs(dy) <= options_.max_dy) {
-        part->cand_rank.push_back(k);
-        part->cand_rows.push_back(rows.rows[k]);
-      }
+      const double d = left_side ? x - rows.bucket_u[k] : rows.bucket_u[k] - x;
+      const double dy = left_side ? y - rows.bucket_v[k] : rows.bucket_v[k] - y;
+      const bool in = (d >= ctx.d_min) & (d <= ctx.d_max) & (std::abs(dy) <= options_.max_dy);
+      pos[n] = k;
+      cand[n] = rows.bucket_row[k];
+      n += in ? 1 : 0;
     });
-    part->dist.resize(part->cand_rank.size());
-    HammingDistances(desc, part->cand_rows.data(), static_cast<int>(part->cand_rank.size()),
-                     part->dist.data());
+    int* dist = part->dist.data();
+    HammingDistances(desc, cand, n, dist);
+    // Best::Offer over the candidates in any order gives the one of least
+    // (distance, rank) and the least distance of the others: found here
+    // without its branches.
     Best b;
-    for (std::size_t c = 0; c < part->cand_rank.size(); ++c) {
-      b.Offer(rows.order[part->cand_rank[c]], part->cand_rank[c], part->dist[c]);
+    if (n == 0) return b;
+    std::int64_t best_key = std::numeric_limits<std::int64_t>::max();
+    int best_c = 0;
+    for (int c = 0; c < n; ++c) {
+      const std::int64_t key =
+          (static_cast<std::int64_t>(dist[c]) << 32) | rows.bucket_rank[pos[c]];
+      best_c = key < best_key ? c : best_c;
+      best_key = std::min(best_key, key);
     }
+    int second = b.second;
+    for (int c = 0; c < n; ++c) second = c == best_c ? second : std::min(second, dist[c]);
+    b.index = rows.bucket_index[pos[best_c]];
+    b.rank = rows.bucket_rank[pos[best_c]];
+    b.distance = dist[best_c];
+    b.second = second;
     return b;
   }
 

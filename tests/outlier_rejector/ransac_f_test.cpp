@@ -56,13 +56,19 @@ std::unique_ptr<RansacFRejector> Make(const RansacFOptions& o = {}) {
   return std::move(r).value();
 }
 
+// The left-image positions of the scene's tracks, current and previous.
+void LeftImagePoints(const Scene& s, std::vector<Eigen::Vector2d>* c,
+                     std::vector<Eigen::Vector2d>* p) {
+  for (std::size_t i = 0; i < s.prev.size(); ++i) {
+    c->push_back(s.curr[i].left.uv);
+    p->push_back(s.prev[i].left.uv);
+  }
+}
+
 TEST(RansacF, EightPointIsExactOnCleanData) {
   const Scene s = MakeScene(30, 0.0, 1, 0.0);
   std::vector<Eigen::Vector2d> c, p;
-  for (std::size_t i = 0; i < s.prev.size(); ++i) {
-    c.push_back(s.curr[i].left.uv);
-    p.push_back(s.prev[i].left.uv);
-  }
+  LeftImagePoints(s, &c, &p);
   Eigen::Matrix3d F;
   ASSERT_TRUE(FundamentalEightPoint(c, p, &F));
   EXPECT_NEAR(F.jacobiSvd().singularValues()(2), 0.0, 1e-12);
@@ -71,6 +77,22 @@ TEST(RansacF, EightPointIsExactOnCleanData) {
     EXPECT_LT(std::abs(p[i].homogeneous().dot(l)) / l.head<2>().norm(), 1e-6);
   }
   EXPECT_FALSE(FundamentalEightPoint({c.begin(), c.begin() + 7}, {p.begin(), p.begin() + 7}, &F));
+}
+
+// A minimal sample (8 points) takes the Householder null vector, more points
+// the eigenvector of A^T A: on clean data both are the scene's F (up to sign).
+TEST(RansacF, MinimalSampleNullVectorIsTheLeastSquaresF) {
+  const Scene s = MakeScene(30, 0.0, 3, 0.0);
+  std::vector<Eigen::Vector2d> c, p;
+  LeftImagePoints(s, &c, &p);
+  Eigen::Matrix3d F8, F9;
+  ASSERT_TRUE(FundamentalEightPoint({c.begin(), c.begin() + 8}, {p.begin(), p.begin() + 8}, &F8));
+  ASSERT_TRUE(FundamentalEightPoint({c.begin(), c.begin() + 9}, {p.begin(), p.begin() + 9}, &F9));
+  EXPECT_LT(std::min((F8 - F9).norm(), (F8 + F9).norm()), 1e-8);
+  for (std::size_t i = 0; i < c.size(); ++i) {  // the points outside the sample too
+    const Eigen::Vector3d l = F8 * c[i].homogeneous();
+    EXPECT_LT(std::abs(p[i].homogeneous().dot(l)) / l.head<2>().norm(), 1e-6) << i;
+  }
 }
 
 TEST(RansacF, RemovesInjectedGrossOutliers) {
