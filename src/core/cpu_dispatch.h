@@ -7,6 +7,9 @@
 // resolver runs before the sanitizer runtimes start (google/sanitizers#342).
 #pragma once
 
+#include <string>
+#include <vector>
+
 namespace vo {
 namespace internal {
 
@@ -48,6 +51,31 @@ inline bool CpuHasAvx512bw() {
 template <class Fn>
 Fn PickAvx2(Fn portable, Fn avx2) {
   return avx2 != nullptr && CpuHasAvx2() ? avx2 : portable;
+}
+
+/// A kernel build and its name ("avx512f", "avx2", "portable"), for the
+/// kernels whose builds a test compares (a list of the builds this CPU runs,
+/// the chosen one first).
+template <class Fn>
+struct NamedKernel {
+  Fn fn;
+  const char* name;
+};
+
+template <class Fn>
+std::vector<std::string> KernelNames(const std::vector<NamedKernel<Fn>>& kernels) {
+  std::vector<std::string> names;
+  for (const NamedKernel<Fn>& k : kernels) names.emplace_back(k.name);
+  return names;
+}
+
+/// The build called `name`, or null.
+template <class Fn>
+Fn FindKernel(const std::vector<NamedKernel<Fn>>& kernels, const std::string& name) {
+  for (const NamedKernel<Fn>& k : kernels) {
+    if (name == k.name) return k.fn;
+  }
+  return nullptr;
 }
 
 }  // namespace internal

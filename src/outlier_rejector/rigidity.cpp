@@ -8,6 +8,8 @@
 #include <random>
 #include <vector>
 
+#include "outlier_rejector/pair_scores.h"
+
 namespace vo {
 namespace internal {
 namespace {
@@ -29,50 +31,6 @@ class RigidityRejector final : public OutlierRejector {
   RigidityOptions options_;
   std::vector<double> pair_scores_;  // all-pairs mean: the upper triangle, kept between frames
 };
-
-// One point of the pair graph, copied out of its StereoFeature so the
-// all-pairs loop reads contiguous memory: position and the 6 distinct
-// entries of its (symmetric) 3x3 covariance (xx, xy, xz, yy, yz, zz).
-struct PointCov {
-  double p[3];
-  double c[6];
-};
-
-PointCov Pack(const StereoFeature& f) {
-  const Eigen::Matrix3d& C = f.covariance;
-  return {{f.p_cam.x(), f.p_cam.y(), f.p_cam.z()},
-          {C(0, 0), 0.5 * (C(0, 1) + C(1, 0)), 0.5 * (C(0, 2) + C(2, 0)), C(1, 1),
-           0.5 * (C(1, 2) + C(2, 1)), C(2, 2)}};
-}
-
-// Length of a - b and the variance of that length from the two covariances
-// (first-order: projection on the unit direction; trace / 3 when a == b).
-void LengthAndVariance(const PointCov& a, const PointCov& b, double* length, double* var) {
-  const double d0 = a.p[0] - b.p[0], d1 = a.p[1] - b.p[1], d2 = a.p[2] - b.p[2];
-  double s[6];
-  for (int k = 0; k < 6; ++k) s[k] = a.c[k] + b.c[k];
-  const double l2 = d0 * d0 + d1 * d1 + d2 * d2;
-  *length = std::sqrt(l2);
-  if (l2 > 0.0) {
-    const double q = d0 * (s[0] * d0 + s[1] * d1 + s[2] * d2) +
-                     d1 * (s[1] * d0 + s[3] * d1 + s[4] * d2) +
-                     d2 * (s[2] * d0 + s[4] * d1 + s[5] * d2);
-    *var = q / l2;  // u^T S u with u = d / |d|
-  } else {
-    *var = (s[0] + s[3] + s[5]) / 3.0;  // direction undefined
-  }
-}
-
-// a_ij of Doc 6.5 p.24: squared change in distance over its propagated
-// variance (first-order projection of the 3x3 covariances on the pair
-// directions).
-double PairScore(const PointCov& pi, const PointCov& pj, const PointCov& qi, const PointCov& qj) {
-  double lp, vp, lq, vq;
-  LengthAndVariance(pi, pj, &lp, &vp);
-  LengthAndVariance(qi, qj, &lq, &vq);
-  const double delta = lq - lp;
-  return delta * delta / std::max(vp + vq, 1e-300);
-}
 
 Status RigidityRejector::DoReject(const RejectionInput& input, std::vector<std::uint8_t>* inlier) {
   const auto& prev = *input.prev;
@@ -137,12 +95,11 @@ Status RigidityRejector::DoReject(const RejectionInput& input, std::vector<std::
     };
     pair_scores_.resize(row(n));
     double* E = pair_scores_.data();
+    const PointColumns Pc(P), Qc(Q);
     const int chunks = TaskChunks(task_runner(), n, 16);
     RunChunks(task_runner(), n, chunks, [&](int, int begin, int end) {
-      for (int a = begin; a < end; ++a) {
-        double* Ea = E + row(a);  // Ea[b - a - 1]: pair (a, b), b > a
-        for (int b = a + 1; b < n; ++b) Ea[b - a - 1] = PairScore(P[a], P[b], Q[a], Q[b]);
-      }
+      // Ea[b - a - 1]: pair (a, b), b > a
+      for (int a = begin; a < end; ++a) PairScoreRow(Pc, Qc, a, n, E + row(a));
     });
     auto score_of = [&](int a, int b) {  // a != b
       const int lo = std::min(a, b), hi = std::max(a, b);

@@ -42,10 +42,7 @@ void Portable(const double* rows, const double* res, int n, double* H, double* b
   Body(rows, res, n, H, b);
 }
 
-struct Kernel {
-  Fn fn;
-  const char* name;
-};
+using Kernel = NamedKernel<Fn>;
 
 #if VO_HAVE_AVX2_DISPATCH
 __attribute__((target("avx2"))) void Avx2(const double* rows, const double* res, int n,
@@ -91,21 +88,14 @@ void NormalEquations10(const double* rows, const double* res, int n, double* H, 
   Chosen().fn(rows, res, n, H, b);
 }
 
-std::vector<std::string> NormalEquationKernels() {
-  std::vector<std::string> names;
-  for (const Kernel& k : Supported()) names.emplace_back(k.name);
-  return names;
-}
+std::vector<std::string> NormalEquationKernels() { return KernelNames(Supported()); }
 
 bool NormalEquations10WithKernel(const std::string& kernel, const double* rows, const double* res,
                                  int n, double* H, double* b) {
-  for (const Kernel& k : Supported()) {
-    if (kernel == k.name) {
-      k.fn(rows, res, n, H, b);
-      return true;
-    }
-  }
-  return false;
+  const Fn fn = FindKernel(Supported(), kernel);
+  if (fn == nullptr) return false;
+  fn(rows, res, n, H, b);
+  return true;
 }
 
 }  // namespace internal

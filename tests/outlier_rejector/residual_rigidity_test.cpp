@@ -1,4 +1,4 @@
-// vo-test-libs: vo_core vo_geometry_so3 vo_outlier_rejector_residual_rigidity vo_outlier_rejector_rigidity vo_motion_solver_schonemann vo_motion_solver_ml
+// vo-test-libs: vo_core vo_geometry_so3 vo_outlier_rejector_residual_rigidity vo_outlier_rejector_rigidity vo_outlier_rejector_pair_scores vo_motion_solver_schonemann vo_motion_solver_ml
 // Copyright (c) 2026 The vo authors. BSD-3-Clause.
 #include "vo/outlier_rejector/residual_rigidity.h"
 

@@ -1,4 +1,4 @@
-// vo-test-libs: vo_core vo_geometry_so3 vo_outlier_rejector_rigidity
+// vo-test-libs: vo_core vo_geometry_so3 vo_outlier_rejector_rigidity vo_outlier_rejector_pair_scores
 // Copyright (c) 2026 The vo authors. BSD-3-Clause.
 #include "vo/outlier_rejector/rigidity.h"
 
