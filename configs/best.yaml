@@ -150,4 +150,13 @@ motion_solvers:
   # beyond 5 sigma 0.33 -> 0.00 % (town 5 DN).
   # Chosen on best, seed 1 (2.5 ~ the floor-off NEES / 6); seed 2 and
   # johansson are checks (docs/results.md "Session 16").
-  - { name: ml, options: { residual: reprojection, estimate_disparity_offset: true, disparity_offset_min_sigma: 0.01, covariance_scaling: residual, residual_factor_gain: 2.5 } }
+  # convergence_threshold 1e-4 (issue 17, session 19; default 1e-7): the
+  # Gauss-Newton steps shrink ~10x per iteration (kitti-06: 1e-3, 2e-4, 1e-5,
+  # 1e-6, 1e-8), so the fit ends one or two iterations earlier with the
+  # motion changed by ~1e-6 (rad, or relative translation). ml 1.90 -> 1.41 ms
+  # (best), 1.16 -> 0.86 (johansson) per kitti-06 frame; kitti-06 t_err best
+  # 0.610287 -> 0.610274 %, johansson 0.645342 -> 0.645335 %; the 300-frame
+  # battery (30 runs per preset, docs/results.md "Session 19"): t_err within
+  # -0.017 / +0.014 points, mean change +0.001 (best) / -0.0003 (johansson),
+  # wrong successes unchanged, two failed frames (town_nuisance seed 2) fewer.
+  - { name: ml, options: { convergence_threshold: 1.0e-4, residual: reprojection, estimate_disparity_offset: true, disparity_offset_min_sigma: 0.01, covariance_scaling: residual, residual_factor_gain: 2.5 } }

@@ -69,6 +69,17 @@ std::vector<std::string> KernelNames(const std::vector<NamedKernel<Fn>>& kernels
   return names;
 }
 
+/// The builds this CPU runs, the fastest first: `avx512f` and `avx2` may be
+/// null where they are not compiled.
+template <class Fn>
+std::vector<NamedKernel<Fn>> SupportedKernels(Fn avx512f, Fn avx2, Fn portable) {
+  std::vector<NamedKernel<Fn>> k;
+  if (avx512f != nullptr && CpuHasAvx512f()) k.push_back({avx512f, "avx512f"});
+  if (avx2 != nullptr && CpuHasAvx2()) k.push_back({avx2, "avx2"});
+  k.push_back({portable, "portable"});
+  return k;
+}
+
 /// The build called `name`, or null.
 template <class Fn>
 Fn FindKernel(const std::vector<NamedKernel<Fn>>& kernels, const std::string& name) {

@@ -108,15 +108,17 @@ __attribute__((target("avx512f"))) void PairScoreRowAvx512(const PointColumns& P
 using Kernel = NamedKernel<PairScoreRowFn>;
 
 std::vector<Kernel> Supported() {
-  std::vector<Kernel> k;
+#if VO_HAVE_AVX2_DISPATCH && defined(VO_PAIR_SCORES_AVX512)
+  const PairScoreRowFn avx512 = &PairScoreRowAvx512;
+#else
+  const PairScoreRowFn avx512 = nullptr;
+#endif
 #if VO_HAVE_AVX2_DISPATCH
-#if defined(VO_PAIR_SCORES_AVX512)
-  if (CpuHasAvx512f()) k.push_back({&PairScoreRowAvx512, "avx512f"});
+  const PairScoreRowFn avx2 = &PairScoreRowAvx2;
+#else
+  const PairScoreRowFn avx2 = nullptr;
 #endif
-  if (CpuHasAvx2()) k.push_back({&PairScoreRowAvx2, "avx2"});
-#endif
-  k.push_back({&PairScoreRowPortable, "portable"});
-  return k;
+  return SupportedKernels<PairScoreRowFn>(avx512, avx2, &PairScoreRowPortable);
 }
 
 }  // namespace

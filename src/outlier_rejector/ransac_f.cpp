@@ -10,6 +10,8 @@
 
 #include <Eigen/Dense>
 
+#include "outlier_rejector/epipolar_inliers.h"
+
 namespace vo {
 namespace {
 
@@ -142,15 +144,6 @@ bool RankTwoDenormalised(const Eigen::Matrix<double, 9, 1>& f, const Eigen::Matr
   return true;
 }
 
-// Both point-to-epipolar-line distances within t.
-bool IsInlier(const Eigen::Matrix3d& F, const Eigen::Vector2d& xc, const Eigen::Vector2d& xp,
-              double t) {
-  const Eigen::Vector3d a(xc.x(), xc.y(), 1.0), b(xp.x(), xp.y(), 1.0);
-  const Eigen::Vector3d lp = F * a, lc = F.transpose() * b;
-  const double e = std::abs(b.dot(lp));
-  return e <= t * lp.head<2>().norm() && e <= t * lc.head<2>().norm();
-}
-
 }  // namespace
 
 bool FundamentalEightPoint(const std::vector<Eigen::Vector2d>& x_curr,
@@ -180,6 +173,7 @@ class RansacFRejectorImpl final : public RansacFRejector {
              int* iterations) {
     const int n = static_cast<int>(xc.size());
     const double t = options_.threshold;
+    const EpipolarPoints pts(xc, xp);
     std::vector<int> sample(8);
     int best = -1;
     Eigen::Matrix3d F_best = Eigen::Matrix3d::Zero();
@@ -199,8 +193,7 @@ class RansacFRejectorImpl final : public RansacFRejector {
       if (!EightPoint(xc, xp, sample, &F)) continue;
       // Counting stops once this model cannot beat the best one (it would
       // not be kept either way).
-      int count = 0;
-      for (int i = 0; i < n && count + (n - i) > best; ++i) count += IsInlier(F, xc[i], xp[i], t);
+      const int count = EpipolarInlierCountAbove(F, pts, t, best);
       if (count > best) {
         best = count;
         F_best = F;
@@ -219,7 +212,7 @@ class RansacFRejectorImpl final : public RansacFRejector {
       *F_out = Eigen::Matrix3d::Zero();
       return 0;
     }
-    for (int i = 0; i < n; ++i) (*in)[i] = IsInlier(F_best, xc[i], xp[i], t);
+    EpipolarInlierMask(F_best, pts, t, in->data());
     if (options_.refit) {
       // Sampson-weighted least-squares refit on all inliers, re-classify,
       // repeat while the support grows (a minimal 8-point model is noisy).
@@ -231,8 +224,7 @@ class RansacFRejectorImpl final : public RansacFRejector {
         Eigen::Matrix3d F;
         if (!EightPoint(xc, xp, idx, &F, &F_best)) break;
         std::vector<std::uint8_t> in2(n);
-        int c2 = 0;
-        for (int i = 0; i < n; ++i) c2 += (in2[i] = IsInlier(F, xc[i], xp[i], t));
+        const int c2 = EpipolarInlierMask(F, pts, t, in2.data());
         if (c2 < best) break;  // keep the refit only when it does not lose support
         const bool grew = c2 > best;
         best = c2;

@@ -66,15 +66,17 @@ __attribute__((target("avx512f"))) void Avx512(const double* rows, const double*
 #endif
 
 std::vector<Kernel> Supported() {
-  std::vector<Kernel> k;
+#if VO_HAVE_AVX2_DISPATCH && defined(VO_NORMAL_EQUATIONS_AVX512)
+  const Fn avx512 = &Avx512;
+#else
+  const Fn avx512 = nullptr;
+#endif
 #if VO_HAVE_AVX2_DISPATCH
-#if defined(VO_NORMAL_EQUATIONS_AVX512)
-  if (CpuHasAvx512f()) k.push_back({&Avx512, "avx512f"});
+  const Fn avx2 = &Avx2;
+#else
+  const Fn avx2 = nullptr;
 #endif
-  if (CpuHasAvx2()) k.push_back({&Avx2, "avx2"});
-#endif
-  k.push_back({&Portable, "portable"});
-  return k;
+  return SupportedKernels<Fn>(avx512, avx2, &Portable);
 }
 
 const Kernel& Chosen() {

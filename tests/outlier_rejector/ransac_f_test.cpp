@@ -1,4 +1,4 @@
-// vo-test-libs: vo_core vo_outlier_rejector_ransac_f vo_geometry_so3
+// vo-test-libs: vo_core vo_outlier_rejector_ransac_f vo_outlier_rejector_epipolar_inliers vo_geometry_so3
 // Copyright (c) 2026 The vo authors. BSD-3-Clause.
 #include "vo/outlier_rejector/ransac_f.h"
 
