@@ -82,10 +82,20 @@ Status ResidualRigidityRejector::DoReject(const RejectionInput& input,
       const Eigen::Matrix3d Li = L.inverse();
       Eigen::Matrix3d N = Eigen::Matrix3d::Identity() - Li * M * Li.transpose();
       N = 0.5 * (N + N.transpose());
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(N);
-      const Eigen::Vector3d ev = es.eigenvalues().cwiseMax(options_.min_variance_fraction);
-      Cr = L * es.eigenvectors() * ev.asDiagonal() * es.eigenvectors().transpose() *
-           L.transpose();
+      // When every eigenvalue is above the fraction (N - fraction I positive
+      // definite: the common case, the fit's share of a residual is small)
+      // the clamp changes nothing and L N L^T is C - M itself: the
+      // eigen-decomposition is skipped (issue 17, session 19).
+      const Eigen::Matrix3d shifted =
+          N - options_.min_variance_fraction * Eigen::Matrix3d::Identity();
+      if (Eigen::LLT<Eigen::Matrix3d>(shifted).info() == Eigen::Success) {
+        Cr = C - M;
+      } else {
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(N);
+        const Eigen::Vector3d ev = es.eigenvalues().cwiseMax(options_.min_variance_fraction);
+        Cr = L * es.eigenvectors() * ev.asDiagonal() * es.eigenvectors().transpose() *
+             L.transpose();
+      }
     }
     double s = 0.0;
     if (options_.test == "per_axis") {
