@@ -12,6 +12,10 @@
 
 #include "core/cpu_dispatch.h"
 
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#endif
+
 namespace vo {
 namespace internal {
 namespace {
@@ -41,6 +45,8 @@ std::vector<std::uint16_t> ReadTaps(int k, double sigma) {
   return sum == 256 ? w : std::vector<std::uint16_t>();
 }
 
+constexpr int kBlurColSlack = 64;
+
 // BORDER_REFLECT_101 index of p in [0, n), n >= 1.
 int Reflect101(int p, int n) {
   if (n == 1) return 0;
@@ -51,14 +57,12 @@ int Reflect101(int p, int n) {
   return p;
 }
 
-// The two passes over one output row: the vertical sum of the 2r + 1 source
-// rows into col[r .. r + w) (exact in 16 bits: <= 255 * 256), then the
-// horizontal sum into 32 bits and the final rounding. Integer arithmetic
-// only, so the AVX2 build and the baseline give the same bytes.
-inline __attribute__((always_inline)) void BlurRowBody(const std::uint8_t* const* rows,
-                                                       const std::uint16_t* taps, int r, int w,
-                                                       std::uint16_t* col, std::uint32_t* acc,
-                                                       std::uint8_t* out) {
+// The vertical sum of the 2r + 1 source rows into col[r .. r + w) (exact in
+// 16 bits: <= 255 * 256), its borders reflected into col[0 .. r) and
+// col[r + w .. w + 2r).
+inline __attribute__((always_inline)) void VerticalPass(const std::uint8_t* const* rows,
+                                                        const std::uint16_t* taps, int r, int w,
+                                                        std::uint16_t* col) {
   std::uint16_t* __restrict c = col + r;
   {
     const std::uint8_t* __restrict m = rows[r];
@@ -77,6 +81,17 @@ inline __attribute__((always_inline)) void BlurRowBody(const std::uint8_t* const
     c[-i] = c[Reflect101(-i, w)];
     c[w - 1 + i] = c[Reflect101(w - 1 + i, w)];
   }
+}
+
+// The two passes over one output row: VerticalPass, then the horizontal sum
+// into 32 bits and the final rounding. Integer arithmetic only, so every
+// build gives the same bytes.
+inline __attribute__((always_inline)) void BlurRowBody(const std::uint8_t* const* rows,
+                                                       const std::uint16_t* taps, int r, int w,
+                                                       std::uint16_t* col, std::uint32_t* acc,
+                                                       std::uint8_t* out) {
+  VerticalPass(rows, taps, r, w, col);
+  const std::uint16_t* __restrict c = col + r;
   std::uint32_t* __restrict s = acc;
   {
     const std::uint32_t t = taps[r];
@@ -114,15 +129,57 @@ __attribute__((target("avx2"))) void BlurRowAvx2(const std::uint8_t* const* rows
   BlurRowBody(rows, taps, r, w, col, acc, out);
 }
 
-// And an AVX-512 (BW) build: 32 16-bit or 16 32-bit lanes per vector (issue
-// 17, session 18), integer arithmetic as the others.
+// And an AVX-512 (BW) build (issue 17, sessions 18-19): the vertical pass as
+// the others, the horizontal one with vpmaddwd, which multiplies adjacent
+// 16-bit pairs and adds each pair into 32 bits: with c' = c - 2^15 (signed
+// 16-bit), sum_m t_m c(y - r + m) = sum over tap pairs (t_2q, t_2q+1) of
+// madd(c' at y - r + 2q, pair) + 2^15 * 256, where a vector loaded at y - r +
+// 2q holds the pairs of the outputs y, y + 2, ...: even and odd outputs are
+// two sets of r + 1 pair products (the last pair's second tap 0), then
+// interleaved. Exact integer arithmetic: the same bytes as the others. `col`
+// holds w + 2r + kBlurColSlack values.
+// GCC 12 warns inside its own AVX-512 intrinsics (their undefined pass-through
+// operands: GCC PR105593); the code here initialises everything it uses.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 __attribute__((target("avx512f,avx512bw"))) void BlurRowAvx512(const std::uint8_t* const* rows,
                                                                 const std::uint16_t* taps, int r,
                                                                 int w, std::uint16_t* col,
                                                                 std::uint32_t* acc,
                                                                 std::uint8_t* out) {
-  BlurRowBody(rows, taps, r, w, col, acc, out);
+  (void)acc;
+  VerticalPass(rows, taps, r, w, col);
+  const int n = w + 2 * r;
+  for (int x = 0; x < n; ++x) col[x] = static_cast<std::uint16_t>(col[x] ^ 0x8000u);
+  __m512i pair[32];
+  for (int q = 0; q <= r; ++q) {
+    const std::uint32_t lo = taps[2 * q];
+    const std::uint32_t hi = 2 * q + 1 <= 2 * r ? taps[2 * q + 1] : 0u;
+    pair[q] = _mm512_set1_epi32(static_cast<int>(lo | (hi << 16)));
+  }
+  const __m512i bias = _mm512_set1_epi32(32768 * 256 + 32768);
+  int x0 = 0;
+  for (; x0 + 32 <= w; x0 += 32) {
+    __m512i even = bias, odd = bias;
+    for (int q = 0; q <= r; ++q) {
+      const __m512i a = _mm512_loadu_si512(col + x0 + 2 * q);
+      const __m512i b = _mm512_loadu_si512(col + x0 + 2 * q + 1);
+      even = _mm512_add_epi32(even, _mm512_madd_epi16(a, pair[q]));
+      odd = _mm512_add_epi32(odd, _mm512_madd_epi16(b, pair[q]));
+    }
+    even = _mm512_srai_epi32(even, 16);
+    odd = _mm512_srai_epi32(odd, 16);
+    const __m512i both = _mm512_or_si512(even, _mm512_slli_epi32(odd, 16));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + x0), _mm512_cvtepi16_epi8(both));
+  }
+  for (int x = x0; x < w; ++x) {  // the tail, the same sum in scalar
+    std::uint32_t s = 0;
+    for (int m = 0; m <= 2 * r; ++m) s += taps[m] * static_cast<std::uint32_t>(col[x + m] ^ 0x8000u);
+    const std::uint32_t v = (s + 0x8000u) >> 16;
+    out[x] = static_cast<std::uint8_t>(v > 255u ? 255u : v);
+  }
 }
+#pragma GCC diagnostic pop
 
 BlurRowFn PickBlurRow() {
   if (CpuHasAvx512bw()) return &BlurRowAvx512;
@@ -189,7 +246,9 @@ void GaussianBlurU8::Apply(const cv::Mat& src, cv::Mat* dst) const {
 void GaussianBlurU8::ApplyOwn(const cv::Mat& src, cv::Mat* dst) const {
   const int r = ksize_ / 2, w = src.cols, h = src.rows;
   dst->create(h, w, CV_8UC1);
-  std::vector<std::uint16_t> col(static_cast<std::size_t>(w + 2 * r));
+  // Zeroed slack: the AVX-512 build's last loads of a row reach 2 values
+  // past w + 2r (the multipliers there are 0).
+  std::vector<std::uint16_t> col(static_cast<std::size_t>(w + 2 * r + kBlurColSlack), 0);
   std::vector<std::uint32_t> acc(static_cast<std::size_t>(w));
   std::vector<const std::uint8_t*> rows(static_cast<std::size_t>(ksize_));
   for (int y = 0; y < h; ++y) {
