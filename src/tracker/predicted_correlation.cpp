@@ -513,8 +513,10 @@ class PredictedCorrelationTracker final : public Tracker {
       Vector10d th;
       th << warp.A(0, 0), warp.A(0, 1), warp.A(1, 0), warp.A(1, 1), s * warp.t.x(),
           s * warp.t.y(), warp.g.x() / s, warp.g.y() / s, warp.alpha, warp.beta;
-      // A level whose warped patch leaves the current image is skipped.
-      if (!Evaluate(C, xs, templ, uref, th, &res, &ne, nullptr)) continue;
+      // A level whose warped patch leaves the current image is skipped. res,
+      // ne and warped are kept at th (SampleWithGradient's value is
+      // Bilinear's, bit for bit: tracker/bilinear.h).
+      if (!Evaluate(C, xs, templ, uref, th, &res, &ne, &warped)) continue;
       double cost = 0.0;
       for (double e : res) cost += e * e;
       double lambda = 1e-3;
@@ -546,7 +548,7 @@ class PredictedCorrelationTracker final : public Tracker {
           cost = cost_try;
           rejections = 0;
           lambda = std::max(lambda * 0.1, 1e-9);
-          if (!Evaluate(C, xs, templ, uref, th, &res, &ne, nullptr)) return false;
+          if (!Evaluate(C, xs, templ, uref, th, &res, &ne, &warped)) return false;
           if (negligible ||
               (delta.segment<2>(4).norm() < 1e-4 && delta.head<4>().cwiseAbs().maxCoeff() < 1e-5)) {
             break;
@@ -578,7 +580,7 @@ class PredictedCorrelationTracker final : public Tracker {
       sigma2_final = std::max(cost / dof, floor2);
       H_final = H;
       level_final = k;
-      if (!Evaluate(C, xs, templ, uref, th, &res_try, nullptr, &warped)) return false;
+      // warped is at th (issue 17, session 19: it was sampled once more here).
       score_final = PseudoNormalisedScore(templ, warped);
       refined_any = true;
     }
