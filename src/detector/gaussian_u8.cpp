@@ -174,7 +174,9 @@ __attribute__((target("avx512f,avx512bw"))) void BlurRowAvx512(const std::uint8_
   }
   for (int x = x0; x < w; ++x) {  // the tail, the same sum in scalar
     std::uint32_t s = 0;
-    for (int m = 0; m <= 2 * r; ++m) s += taps[m] * static_cast<std::uint32_t>(col[x + m] ^ 0x8000u);
+    for (int m = 0; m <= 2 * r; ++m) {
+      s += taps[m] * static_cast<std::uint32_t>(col[x + m] ^ 0x8000u);
+    }
     const std::uint32_t v = (s + 0x8000u) >> 16;
     out[x] = static_cast<std::uint8_t>(v > 255u ? 255u : v);
   }

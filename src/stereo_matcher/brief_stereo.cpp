@@ -37,10 +37,11 @@ Status CheckDescriptors(const FeatureSet& set, const char* what) {
 // Features sorted by row for the box search (their rank: the position in
 // that order), and the ranks bucketed by 4-px bands of rows, each band sorted
 // by column, so a box (rows +- max_dy, a disparity range of columns) is found
-// without scanning every feature of its rows (the matcher's hot loop). Each feature's column, row, descriptor row, index and
-// rank are stored in that bucket order, so a box's candidates are read
-// sequentially (issue 17, session 19: they were read through the rank).
-// Bucket order: "position" below.
+// without scanning every feature of its rows (the matcher's hot loop). Each
+// feature's column, row, descriptor row, index and rank are stored in that
+// bucket order, so a box's candidates are read sequentially (issue 17,
+// session 19: they were read through the rank). Bucket order: "position"
+// below.
 struct RowIndex {
   static constexpr double kBand = 4.0;  // px of rows per bucket
   double v_first = 0.0;  // the smallest row
