@@ -41,8 +41,22 @@ bool Normalizer(const std::vector<Eigen::Vector2d>& x, const std::vector<int>& i
   return true;
 }
 
+// F from the normalised system's solution f: rank 2, denormalised, unit norm.
 bool RankTwoDenormalised(const Eigen::Matrix<double, 9, 1>& f, const Eigen::Matrix3d& Tc,
-                         const Eigen::Matrix3d& Tp, Eigen::Matrix3d* F);
+                         const Eigen::Matrix3d& Tp, Eigen::Matrix3d* F) {
+  Eigen::Matrix3d Fn;
+  Fn << f(0), f(1), f(2), f(3), f(4), f(5), f(6), f(7), f(8);
+  // Rank 2 (F has 7 dof, Johansson 3.7.2): zero the smallest singular value.
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(Fn, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Vector3d s = svd.singularValues();
+  s(2) = 0.0;
+  Fn = svd.matrixU() * s.asDiagonal() * svd.matrixV().transpose();
+  *F = Tp.transpose() * Fn * Tc;
+  const double n = F->norm();
+  if (!(n > 0.0) || !F->allFinite()) return false;
+  *F /= n;
+  return true;
+}
 
 // A unit vector orthogonal to the 8 columns of M (the null vector of the 8 x
 // 9 system A of a minimal sample), the last column of Q in M = QR by
@@ -100,12 +114,11 @@ bool EightPoint(const std::vector<Eigen::Vector2d>& xc, const std::vector<Eigen:
         b(2) * a(0), b(2) * a(1), b(2) * a(2);
     return row;
   };
-  Eigen::Matrix<double, 9, 1> f;
   if (idx.size() == 8 && F_w == nullptr) {
     // A minimal sample: F is the null vector of its 8 x 9 system.
     Eigen::Matrix<double, 9, 8> At;
     for (int k = 0; k < 8; ++k) At.col(k) = equation(idx[static_cast<std::size_t>(k)]);
-    f = NullVectorOf8x9(At);
+    const Eigen::Matrix<double, 9, 1> f = NullVectorOf8x9(At);
     if (!f.allFinite()) return false;
     return RankTwoDenormalised(f, Tc, Tp, F);
   }
@@ -123,26 +136,9 @@ bool EightPoint(const std::vector<Eigen::Vector2d>& xc, const std::vector<Eigen:
   }
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 9, 9>> es(AtA);
   if (es.info() != Eigen::Success) return false;
-  f = es.eigenvectors().col(0);  // smallest eigenvalue
-  return RankTwoDenormalised(f, Tc, Tp, F);
+  return RankTwoDenormalised(es.eigenvectors().col(0), Tc, Tp, F);  // smallest eigenvalue
 }
 
-// F from the normalised system's solution f: rank 2, denormalised, unit norm.
-bool RankTwoDenormalised(const Eigen::Matrix<double, 9, 1>& f, const Eigen::Matrix3d& Tc,
-                         const Eigen::Matrix3d& Tp, Eigen::Matrix3d* F) {
-  Eigen::Matrix3d Fn;
-  Fn << f(0), f(1), f(2), f(3), f(4), f(5), f(6), f(7), f(8);
-  // Rank 2 (F has 7 dof, Johansson 3.7.2): zero the smallest singular value.
-  Eigen::JacobiSVD<Eigen::Matrix3d> svd(Fn, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Vector3d s = svd.singularValues();
-  s(2) = 0.0;
-  Fn = svd.matrixU() * s.asDiagonal() * svd.matrixV().transpose();
-  *F = Tp.transpose() * Fn * Tc;
-  const double n = F->norm();
-  if (!(n > 0.0) || !F->allFinite()) return false;
-  *F /= n;
-  return true;
-}
 
 }  // namespace
 
