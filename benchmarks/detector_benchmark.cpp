@@ -1,4 +1,4 @@
-// vo-bench-libs: vo_core vo_detector_forstner vo_detector_box_sum vo_detector_fast_grid vo_detector_blur_measure vo_detector_brief vo_detector_gaussian_u8
+// vo-bench-libs: vo_core vo_detector_forstner vo_detector_box_sum vo_detector_fast_grid vo_detector_fast9 vo_detector_blur_measure vo_detector_brief vo_detector_gaussian_u8
 // Copyright (c) 2026 The vo authors. BSD-3-Clause.
 //
 // The two built-in detectors on the first left image of kitti-06 (1241x376),

@@ -6,6 +6,7 @@
 // non-maximal suppression), plus BRIEF (3.5.1) when descriptor == "brief".
 #include "vo/detector/fast_grid.h"
 #include "detector/blur_measure.h"
+#include "detector/fast9.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -97,6 +98,7 @@ class FastGridDetectorImpl final : public FastGridDetector {
     std::vector<int> counts;
     bool adapted = false;  // a frame has been detected since Reset / the size change
     cv::Mat brief_smoothed;  // BRIEF's smoothed image, its buffer kept between frames
+    Fast9 fast9;             // the image's FAST-9 maps, their buffers kept between frames
   };
 
   int FastType() const {
@@ -174,15 +176,20 @@ class FastGridDetectorImpl final : public FastGridDetector {
 
   // cv::FAST in the sub-frame [x0, x1) x [y0, y1) of `image` at threshold
   // `thr`; keeps the detections whose centre lies inside it (the margin only
-  // lets FAST and its NMS see across cell edges).
-  Status DetectInCell(const cv::Mat& image, int x0, int x1, int y0, int y1, int thr,
-                      std::vector<cv::KeyPoint>* kps, std::vector<Feature2D>* out) const {
+  // lets FAST and its NMS see across cell edges). With `fast9` (the image's
+  // FAST-9 maps, detector/fast9.h) the same corners are read from the maps.
+  Status DetectInCell(const cv::Mat& image, const Fast9* fast9, int x0, int x1, int y0, int y1,
+                      int thr, std::vector<cv::KeyPoint>* kps, std::vector<Feature2D>* out) const {
+    out->clear();
+    if (fast9 != nullptr) {
+      fast9->Collect(cv::Rect(x0, y0, x1 - x0, y1 - y0), thr, options_.nonmax_suppression, out);
+      return OkStatus();
+    }
     constexpr int kMargin = 4;  // FAST skips 3 px at ROI edges; +1 for the 3x3 NMS
     const cv::Rect roi =
         cv::Rect(x0 - kMargin, y0 - kMargin, x1 - x0 + 2 * kMargin, y1 - y0 + 2 * kMargin) &
         cv::Rect(0, 0, image.cols, image.rows);
     kps->clear();
-    out->clear();
     try {
       cv::FAST(image(roi), *kps, thr, options_.nonmax_suppression,
                static_cast<cv::FastFeatureDetector::DetectorType>(FastType()));
@@ -241,6 +248,13 @@ class FastGridDetectorImpl final : public FastGridDetector {
       return OkStatus();  // image too small for the border: nothing to detect
     }
     const RetainedIndex index(retained, options_.min_distance * scale);
+    // The 9/16 test from one pair of maps for every cell and pass (the same
+    // corners as cv::FAST's, detector/fast9.h); other circles: cv::FAST.
+    const Fast9* fast9 = nullptr;
+    if (options_.fast_type == 16 && Fast9::Available() && image.type() == CV_8UC1) {
+      st.fast9.Compute(image);
+      fast9 = &st.fast9;
+    }
     std::vector<Feature2D> all;
     std::vector<cv::KeyPoint> kps;
     for (int r = 0; r < options_.grid_rows; ++r) {
@@ -256,8 +270,8 @@ class FastGridDetectorImpl final : public FastGridDetector {
         // lowering of its threshold until its count reaches the band or the
         // threshold its clamp (a few passes: the clamps bound them).
         for (int pass = 0;; ++pass) {
-          VO_RETURN_IF_ERROR(DetectInCell(image, x0, x1, y0, y1, static_cast<int>(std::lround(t)),
-                                          &kps, &cell_feats));
+          VO_RETURN_IF_ERROR(DetectInCell(image, fast9, x0, x1, y0, y1,
+                                          static_cast<int>(std::lround(t)), &kps, &cell_feats));
           const int step = AdaptThreshold(static_cast<int>(cell_feats.size()), &t);
           if (!settle || step >= 0 || pass + 1 >= kMaxSettlePasses) break;
         }

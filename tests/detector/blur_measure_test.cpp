@@ -1,4 +1,4 @@
-// vo-test-libs: vo_core vo_detector_fast_grid vo_detector_blur_measure vo_detector_brief vo_detector_gaussian_u8
+// vo-test-libs: vo_core vo_detector_fast_grid vo_detector_fast9 vo_detector_blur_measure vo_detector_brief vo_detector_gaussian_u8
 // Copyright (c) 2026 The vo authors. BSD-3-Clause.
 //
 // The noise-corrected blur measure behind fast_grid's detect_level "auto"
