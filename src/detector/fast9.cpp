@@ -24,9 +24,11 @@ constexpr int kDx[16] = {0, 1, 2, 3, 3, 3, 2, 1, 0, -1, -2, -3, -3, -3, -2, -1};
 constexpr int kDy[16] = {-3, -3, -2, -1, 0, 1, 2, 3, 3, 3, 2, 1, 0, -1, -2, -3};
 constexpr int kArc = 9;
 
-// rows[0..6] are the image rows y - 3 .. y + 3; out[x] = M at (x, y) for x in
-// [3, cols - 3) (the caller zeroes the rest).
-using StrengthRowFn = void (*)(const std::uint8_t* const* rows, int cols, std::uint8_t* out);
+// rows[0..6] are the image rows y - 3 .. y + 3; out[x] = M at (x, y) where
+// it exceeds floor[x], else 0, for x in [3, cols - 3) (the caller zeroes the
+// rest).
+using StrengthRowFn = void (*)(const std::uint8_t* const* rows, int cols,
+                               const std::uint8_t* floor, std::uint8_t* out);
 // above, centre, below are the M rows y - 1, y, y + 1; out[x] = P at (x, y)
 // for x in [3, cols - 3).
 using PeakRowFn = void (*)(const std::uint8_t* above, const std::uint8_t* centre,
@@ -63,8 +65,11 @@ std::uint8_t StrengthAt(const std::uint8_t* const* rows, int x) {
   return static_cast<std::uint8_t>(std::max(ArcStrength(brighter), ArcStrength(darker)));
 }
 
-void StrengthRowPortable(const std::uint8_t* const* rows, int cols, std::uint8_t* out) {
-  for (int x = 3; x < cols - 3; ++x) out[x] = StrengthAt(rows, x);
+std::uint8_t Above(std::uint8_t m, int floor) { return m > floor ? m : std::uint8_t{0}; }
+
+void StrengthRowPortable(const std::uint8_t* const* rows, int cols, const std::uint8_t* floor,
+                         std::uint8_t* out) {
+  for (int x = 3; x < cols - 3; ++x) out[x] = Above(StrengthAt(rows, x), floor[x]);
 }
 
 // The peak test written once: the vector builds below compile the same loop.
@@ -109,13 +114,26 @@ __attribute__((always_inline, target("avx2"))) inline __m256i ArcStrength256(con
   return best;
 }
 
+// Nonzero in the lanes where two circle-adjacent compass points (circle
+// positions 0, 4, 8, 12) both exceed the floor: every 9-arc holds two of
+// them, so elsewhere M <= floor. q[i] = the difference at position 4 i minus
+// the floor, saturated.
+__attribute__((always_inline, target("avx2"))) inline __m256i CompassPairs256(const __m256i* q) {
+  const __m256i a = _mm256_max_epu8(_mm256_min_epu8(q[0], q[1]), _mm256_min_epu8(q[1], q[2]));
+  const __m256i b = _mm256_max_epu8(_mm256_min_epu8(q[2], q[3]), _mm256_min_epu8(q[3], q[0]));
+  return _mm256_max_epu8(a, b);
+}
+
 __attribute__((target("avx2"))) void StrengthRowAvx2(const std::uint8_t* const* rows, int cols,
+                                                     const std::uint8_t* floor,
                                                      std::uint8_t* out) {
   const std::uint8_t* ring[16];
   for (int k = 0; k < 16; ++k) ring[k] = rows[3 + kDy[k]] + kDx[k];
+  const __m256i zero = _mm256_setzero_si256();
   int x = 3;
   // Loads reach x + 31 + 3 < cols.
   for (; x + 32 + 3 <= cols; x += 32) {
+    const __m256i f = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(floor + x));
     const __m256i v = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(rows[3] + x));
     __m256i brighter[16], darker[16];
     for (int k = 0; k < 16; ++k) {
@@ -123,10 +141,21 @@ __attribute__((target("avx2"))) void StrengthRowAvx2(const std::uint8_t* const* 
       brighter[k] = _mm256_subs_epu8(c, v);
       darker[k] = _mm256_subs_epu8(v, c);
     }
+    __m256i qb[4], qd[4];
+    for (int i = 0; i < 4; ++i) {
+      qb[i] = _mm256_subs_epu8(brighter[4 * i], f);
+      qd[i] = _mm256_subs_epu8(darker[4 * i], f);
+    }
+    const __m256i maybe = _mm256_max_epu8(CompassPairs256(qb), CompassPairs256(qd));
+    if (_mm256_testz_si256(maybe, maybe)) {  // no corner above the floor here
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + x), zero);
+      continue;
+    }
     const __m256i m = _mm256_max_epu8(ArcStrength256(brighter), ArcStrength256(darker));
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + x), m);
+    const __m256i low = _mm256_cmpeq_epi8(_mm256_subs_epu8(m, f), zero);  // m <= floor
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + x), _mm256_andnot_si256(low, m));
   }
-  for (; x < cols - 3; ++x) out[x] = StrengthAt(rows, x);
+  for (; x < cols - 3; ++x) out[x] = Above(StrengthAt(rows, x), floor[x]);
 }
 
 __attribute__((target("avx2"))) void PeakRowAvx2(const std::uint8_t* above,
@@ -176,12 +205,29 @@ __attribute__((always_inline, target("avx512f,avx512bw"))) inline __mmask64 Firs
   return n >= 64 ? ~__mmask64{0} : ((__mmask64{1} << n) - 1);
 }
 
+// CompassPairs256's test as a lane mask: d[k] > floor for two circle-adjacent
+// compass points.
+__attribute__((always_inline, target("avx512f,avx512bw"))) inline __mmask64 CompassPairs512(
+    const __m512i* d, __m512i f) {
+  const __mmask64 n = _mm512_cmpgt_epu8_mask(d[0], f), e = _mm512_cmpgt_epu8_mask(d[4], f);
+  const __mmask64 s = _mm512_cmpgt_epu8_mask(d[8], f), w = _mm512_cmpgt_epu8_mask(d[12], f);
+  return (n & e) | (e & s) | (s & w) | (w & n);
+}
+
 __attribute__((target("avx512f,avx512bw"))) void StrengthRowAvx512(const std::uint8_t* const* rows,
-                                                                   int cols, std::uint8_t* out) {
+                                                                   int cols,
+                                                                   const std::uint8_t* floor,
+                                                                   std::uint8_t* out) {
   const std::uint8_t* ring[16];
   for (int k = 0; k < 16; ++k) ring[k] = rows[3 + kDy[k]] + kDx[k];
+  const __m512i none = _mm512_set1_epi8(static_cast<char>(255));
   for (int x = 3; x < cols - 3; x += 64) {
     const __mmask64 lanes = FirstLanes(cols - 3 - x);
+    const __m512i f = _mm512_maskz_loadu_epi8(lanes, floor + x);
+    if (_mm512_mask_cmpneq_epu8_mask(lanes, f, none) == 0) {  // outside every cell
+      _mm512_mask_storeu_epi8(out + x, lanes, _mm512_setzero_si512());
+      continue;
+    }
     const __m512i v = _mm512_maskz_loadu_epi8(lanes, rows[3] + x);
     __m512i brighter[16], darker[16];
     for (int k = 0; k < 16; ++k) {
@@ -189,8 +235,15 @@ __attribute__((target("avx512f,avx512bw"))) void StrengthRowAvx512(const std::ui
       brighter[k] = _mm512_subs_epu8(c, v);
       darker[k] = _mm512_subs_epu8(v, c);
     }
+    // No corner above the floor in these lanes: zeros (the test of
+    // CompassPairs256).
+    if ((CompassPairs512(brighter, f) | CompassPairs512(darker, f)) == 0) {
+      _mm512_mask_storeu_epi8(out + x, lanes, _mm512_setzero_si512());
+      continue;
+    }
     const __m512i m = _mm512_max_epu8(ArcStrength512(brighter), ArcStrength512(darker));
-    _mm512_mask_storeu_epi8(out + x, lanes, m);
+    _mm512_mask_storeu_epi8(out + x, lanes,
+                            _mm512_maskz_mov_epi8(_mm512_cmpgt_epu8_mask(m, f), m));
   }
 }
 
@@ -247,20 +300,73 @@ const Builds* FindBuilds(const std::string& name) {
   return nullptr;
 }
 
-void MakeStrength(const cv::Mat& image, const Builds& b, cv::Mat* m) {
-  m->create(image.size(), CV_8UC1);
-  m->setTo(0);
+// A map of `size` whose 3-px frame is 0 (the rows kernels write the inside);
+// all 0 when there is no inside.
+void MakeFramedMap(const cv::Size& size, cv::Mat* map) {
+  map->create(size, CV_8UC1);
+  if (size.height < 7 || size.width < 7) {
+    map->setTo(0);
+    return;
+  }
+  map->rowRange(0, 3).setTo(0);
+  map->rowRange(size.height - 3, size.height).setTo(0);
+  map->colRange(0, 3).setTo(0);
+  map->colRange(size.width - 3, size.width).setTo(0);
+}
+
+// floors[x] for row y: the lowest floor of the cells whose rectangle, grown
+// by 1 px (the suppression's reach), holds (x, y); 255 where none does.
+// Returns false when no cell reaches row y.
+bool FloorRow(const std::vector<Fast9Cell>& cells, int y, int cols, std::vector<int>* cover,
+              std::vector<std::uint8_t>* floors) {
+  auto reaches = [y](const Fast9Cell& c) {
+    return c.rect.width > 0 && y >= c.rect.y - 1 && y < c.rect.y + c.rect.height + 1;
+  };
+  // The same cells as the previous row's: its floors.
+  std::size_t n = 0;
+  bool same = !floors->empty();
+  for (std::size_t i = 0; i < cells.size() && same; ++i) {
+    if (!reaches(cells[i])) continue;
+    same = n < cover->size() && (*cover)[n] == static_cast<int>(i);
+    ++n;
+  }
+  if (same && n == cover->size()) return n > 0;
+  cover->clear();
+  floors->assign(static_cast<std::size_t>(cols), 255);
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    const Fast9Cell& c = cells[i];
+    if (!reaches(c)) continue;
+    cover->push_back(static_cast<int>(i));
+    const auto f = static_cast<std::uint8_t>(std::min(std::max(c.floor, 0), 255));
+    const int x0 = std::max(c.rect.x - 1, 0), x1 = std::min(c.rect.x + c.rect.width + 1, cols);
+    for (int x = x0; x < x1; ++x) {
+      std::uint8_t& g = (*floors)[static_cast<std::size_t>(x)];
+      g = std::min(g, f);
+    }
+  }
+  return !cover->empty();
+}
+
+void MakeStrength(const cv::Mat& image, const std::vector<Fast9Cell>& cells, const Builds& b,
+                  cv::Mat* m) {
+  MakeFramedMap(image.size(), m);
   if (image.rows < 7 || image.cols < 7) return;
   const std::uint8_t* rows[7];
+  std::vector<int> cover;
+  std::vector<std::uint8_t> floors;
   for (int y = 3; y < image.rows - 3; ++y) {
+    std::uint8_t* out = m->ptr<std::uint8_t>(y);
+    if (!FloorRow(cells, y, image.cols, &cover, &floors)) {
+      std::fill(out + 3, out + image.cols - 3, std::uint8_t{0});
+      continue;
+    }
     for (int j = 0; j < 7; ++j) rows[j] = image.ptr<std::uint8_t>(y - 3 + j);
-    b.strength(rows, image.cols, m->ptr<std::uint8_t>(y));
+    b.strength(rows, image.cols, floors.data(), out);
   }
 }
 
 void MakePeak(const cv::Mat& m, const Builds& b, cv::Mat* p) {
-  p->create(m.size(), CV_8UC1);
-  p->setTo(0);
+  MakeFramedMap(m.size(), p);
   if (m.rows < 7 || m.cols < 7) return;
   for (int y = 3; y < m.rows - 3; ++y) {
     b.peak(m.ptr<std::uint8_t>(y - 1), m.ptr<std::uint8_t>(y), m.ptr<std::uint8_t>(y + 1), m.cols,
@@ -282,8 +388,8 @@ bool ReproducesOpenCv() {
   image(cv::Rect(130, 10, 30, 25)).setTo(200);
   image(cv::Rect(150, 40, 40, 30)).setTo(20);
   image(cv::Rect(140, 75, 8, 8)).setTo(255);
-  Fast9 fast;
-  if (!fast.Compute(image)) return false;
+  Fast9 fast, floored;
+  if (!fast.Compute(image) || !floored.Compute(image, 8)) return false;
   const cv::Rect whole(0, 0, image.cols, image.rows);
   const cv::Rect cells[] = {cv::Rect(4, 4, 60, 40), cv::Rect(60, 30, 90, 50),
                             cv::Rect(0, 0, 50, 30), cv::Rect(150, 60, 61, 37), whole};
@@ -303,7 +409,7 @@ bool ReproducesOpenCv() {
           f.score = kp.response;
           want.push_back(f);
         }
-        fast.Collect(cell, t, nonmax, &got);
+        (t >= 8 ? floored : fast).Collect(cell, t, nonmax, &got);
         if (want.size() != got.size()) return false;
         for (std::size_t i = 0; i < want.size(); ++i) {
           if (want[i].uv != got[i].uv || want[i].score != got[i].score) return false;
@@ -333,10 +439,15 @@ std::vector<std::string> Fast9::Kernels() {
   return names;
 }
 
-bool Fast9::Compute(const cv::Mat& image, const std::string& kernel) {
+bool Fast9::Compute(const cv::Mat& image, int floor, const std::string& kernel) {
+  return Compute(image, {Fast9Cell{cv::Rect(0, 0, image.cols, image.rows), floor}}, kernel);
+}
+
+bool Fast9::Compute(const cv::Mat& image, const std::vector<Fast9Cell>& cells,
+                    const std::string& kernel) {
   const Builds* b = FindBuilds(kernel);
   if (b == nullptr || image.type() != CV_8UC1) return false;
-  MakeStrength(image, *b, &strength_);
+  MakeStrength(image, cells, *b, &strength_);
   MakePeak(strength_, *b, &peak_);
   return true;
 }

@@ -34,6 +34,13 @@
 namespace vo {
 namespace internal {
 
+/// A sub-frame the maps are made for and the lowest threshold it will be
+/// read at.
+struct Fast9Cell {
+  cv::Rect rect;
+  int floor = 0;
+};
+
 class Fast9 {
  public:
   /// True when the fastest build this CPU runs is a vector build and it
@@ -47,18 +54,27 @@ class Fast9 {
   static std::vector<std::string> Kernels();
 
   /// Makes M and P of `image` (CV_8UC1; any size: an image smaller than 7 x 7
-  /// has no corner) in this object's buffers, kept between calls. `kernel`
-  /// names a build from Kernels(); empty: the first. Returns false (maps
-  /// untouched) for an unknown kernel or an image that is not CV_8UC1.
-  bool Compute(const cv::Mat& image, const std::string& kernel = std::string());
+  /// has no corner) in this object's buffers, kept between calls, for the
+  /// given cells at thresholds from each one's floor up: M is kept where it
+  /// exceeds the lowest floor of the cells that reach the pixel (a cell
+  /// reaches 1 px beyond its rectangle, as far as its suppression looks), 0
+  /// elsewhere, which lets the vector builds skip the pixels whose compass
+  /// points rule out a corner above it and the image outside every cell.
+  /// `kernel` names a build from Kernels(); empty: the first. Returns false
+  /// (maps untouched) for an unknown kernel or an image that is not CV_8UC1.
+  bool Compute(const cv::Mat& image, const std::vector<Fast9Cell>& cells,
+               const std::string& kernel = std::string());
+  /// The whole image as one cell.
+  bool Compute(const cv::Mat& image, int floor = 0, const std::string& kernel = std::string());
 
   /// Appends to *out the corners that cv::FAST(image(roi), kps, threshold,
-  /// nonmax, TYPE_9_16) finds with centres inside `cell`, where roi is `cell`
+  /// nonmax, TYPE_9_16) finds with centres inside `cell` (a rectangle inside
+  /// a cell given to Compute, `threshold` at least that cell's floor), where roi is `cell`
   /// grown by 4 px and clipped to the image (FAST skips 3 px at a ROI's edges,
   /// its suppression looks 1 px further), in cv::FAST's order, uv in image
   /// pixels and score cv::FAST's response. `cell` is clipped to the image;
-  /// `threshold` in [0, 255] (fast_grid's clamp keeps it in [1, 254]; above
-  /// 255 nothing is found, where cv::FAST's vector path reads it modulo 256).
+  /// `threshold` up to 255 (fast_grid's clamp keeps it in [1, 254]; above 255
+  /// nothing is found, where cv::FAST's vector path reads it modulo 256).
   void Collect(const cv::Rect& cell, int threshold, bool nonmax,
                std::vector<Feature2D>* out) const;
 

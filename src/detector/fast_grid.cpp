@@ -207,6 +207,30 @@ class FastGridDetectorImpl final : public FastGridDetector {
     return OkStatus();
   }
 
+  // Cell (r, c)'s pixel rectangle in the valid centres [x_lo, x_hi) x [y_lo, y_hi).
+  cv::Rect CellRect(int x_lo, int x_hi, int y_lo, int y_hi, int r, int c) const {
+    const int y0 = y_lo + (y_hi - y_lo) * r / options_.grid_rows;
+    const int y1 = y_lo + (y_hi - y_lo) * (r + 1) / options_.grid_rows;
+    const int x0 = x_lo + (x_hi - x_lo) * c / options_.grid_cols;
+    const int x1 = x_lo + (x_hi - x_lo) * (c + 1) / options_.grid_cols;
+    return cv::Rect(x0, y0, x1 - x0, y1 - y0);
+  }
+
+  // The cells and the lowest threshold each is read at this frame: its own,
+  // or min_threshold where the first frame settles (its passes go down to it).
+  std::vector<Fast9Cell> Fast9Cells(int x_lo, int x_hi, int y_lo, int y_hi,
+                                    const std::vector<double>& thresholds, bool settle) const {
+    std::vector<Fast9Cell> cells;
+    for (int r = 0; r < options_.grid_rows; ++r) {
+      for (int c = 0; c < options_.grid_cols; ++c) {
+        const double t = thresholds[static_cast<std::size_t>(r * options_.grid_cols + c)];
+        cells.push_back({CellRect(x_lo, x_hi, y_lo, y_hi, r, c),
+                         settle ? options_.min_threshold : static_cast<int>(std::lround(t))});
+      }
+    }
+    return cells;
+  }
+
   // Threshold adaptation toward the target (Johansson 2.4) from a cell's raw
   // FAST count n, independent of retention, so it tracks the image contrast.
   // Returns -1 / +1 when the threshold went down / up, 0 when it stayed.
@@ -252,17 +276,15 @@ class FastGridDetectorImpl final : public FastGridDetector {
     // corners as cv::FAST's, detector/fast9.h); other circles: cv::FAST.
     const Fast9* fast9 = nullptr;
     if (options_.fast_type == 16 && Fast9::Available() && image.type() == CV_8UC1) {
-      st.fast9.Compute(image);
+      st.fast9.Compute(image, Fast9Cells(x_lo, x_hi, y_lo, y_hi, st.thresholds, settle));
       fast9 = &st.fast9;
     }
     std::vector<Feature2D> all;
     std::vector<cv::KeyPoint> kps;
     for (int r = 0; r < options_.grid_rows; ++r) {
-      const int y0 = y_lo + (y_hi - y_lo) * r / options_.grid_rows;
-      const int y1 = y_lo + (y_hi - y_lo) * (r + 1) / options_.grid_rows;
       for (int c = 0; c < options_.grid_cols; ++c) {
-        const int x0 = x_lo + (x_hi - x_lo) * c / options_.grid_cols;
-        const int x1 = x_lo + (x_hi - x_lo) * (c + 1) / options_.grid_cols;
+        const cv::Rect rect = CellRect(x_lo, x_hi, y_lo, y_hi, r, c);
+        const int x0 = rect.x, x1 = rect.x + rect.width, y0 = rect.y, y1 = rect.y + rect.height;
         const int cell = r * options_.grid_cols + c;
         std::vector<Feature2D> cell_feats;
         double& t = st.thresholds[cell];

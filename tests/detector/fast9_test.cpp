@@ -46,32 +46,78 @@ std::vector<Feature2D> OpenCvCell(const cv::Mat& image, const cv::Rect& cell, in
   return out;
 }
 
-// Every cell of a rows x cols grid of `image` (no border), thresholds and
-// both suppression settings; returns the number of corners compared.
-long CompareGrid(const cv::Mat& image, const std::string& kernel, int rows, int cols) {
+// The corners of `fast`'s maps in `cell` at t against cv::FAST's: the number
+// compared, or -1 at the first difference (reported).
+long CompareCell(const Fast9& fast, const cv::Mat& image, const cv::Rect& cell, int t,
+                 bool nonmax, const std::string& kernel) {
+  const std::vector<Feature2D> want = OpenCvCell(image, cell, t, nonmax);
+  std::vector<Feature2D> got;
+  fast.Collect(cell, t, nonmax, &got);
+  EXPECT_EQ(got.size(), want.size())
+      << kernel << " t " << t << " nonmax " << nonmax << " cell " << cell;
+  if (got.size() != want.size()) return -1;
+  for (std::size_t i = 0; i < want.size(); ++i) {
+    EXPECT_EQ(got[i].uv, want[i].uv) << kernel << " t " << t << " #" << i;
+    EXPECT_EQ(got[i].score, want[i].score) << kernel << " t " << t << " #" << i;
+    if (got[i].uv != want[i].uv || got[i].score != want[i].score) return -1;
+  }
+  return static_cast<long>(want.size());
+}
+
+// Every cell of a rows x cols grid of `image` (no border), thresholds from
+// `floor` up and both suppression settings; returns the number of corners
+// compared.
+long CompareGrid(const cv::Mat& image, const std::string& kernel, int rows, int cols,
+                 int floor = 0) {
   Fast9 fast;
-  EXPECT_TRUE(fast.Compute(image, kernel));
+  EXPECT_TRUE(fast.Compute(image, floor, kernel));
   long compared = 0;
-  for (const int t : {0, 1, 2, 5, 10, 20, 35, 60, 120, 254, 255}) {
+  for (const int t : {0, 1, 2, 5, 10, 11, 20, 35, 60, 120, 254, 255}) {
+    if (t < floor) continue;
     for (const bool nonmax : {true, false}) {
       for (int r = 0; r < rows; ++r) {
         for (int c = 0; c < cols; ++c) {
           const int x0 = image.cols * c / cols, x1 = image.cols * (c + 1) / cols;
           const int y0 = image.rows * r / rows, y1 = image.rows * (r + 1) / rows;
-          const cv::Rect cell(x0, y0, x1 - x0, y1 - y0);
-          const std::vector<Feature2D> want = OpenCvCell(image, cell, t, nonmax);
-          std::vector<Feature2D> got;
-          fast.Collect(cell, t, nonmax, &got);
-          EXPECT_EQ(got.size(), want.size()) << kernel << " t " << t << " nonmax " << nonmax
-                                             << " cell " << r << "," << c;
-          if (got.size() != want.size()) return compared;
-          for (std::size_t i = 0; i < want.size(); ++i) {
-            EXPECT_EQ(got[i].uv, want[i].uv) << kernel << " t " << t << " #" << i;
-            EXPECT_EQ(got[i].score, want[i].score) << kernel << " t " << t << " #" << i;
-            if (got[i].uv != want[i].uv || got[i].score != want[i].score) return compared;
-          }
-          compared += static_cast<long>(want.size());
+          const long n =
+              CompareCell(fast, image, cv::Rect(x0, y0, x1 - x0, y1 - y0), t, nonmax, kernel);
+          if (n < 0) return compared;
+          compared += n;
         }
+      }
+    }
+  }
+  return compared;
+}
+
+// A rows x cols grid inside `image`'s border `b`, each cell with its own floor
+// (1 to 40).
+std::vector<Fast9Cell> GridCells(const cv::Mat& image, int rows, int cols, int b) {
+  std::vector<Fast9Cell> cells;
+  const int w = image.cols - 2 * b, h = image.rows - 2 * b;
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c < cols; ++c) {
+      const int x0 = b + w * c / cols, x1 = b + w * (c + 1) / cols;
+      const int y0 = b + h * r / rows, y1 = b + h * (r + 1) / rows;
+      cells.push_back({cv::Rect(x0, y0, x1 - x0, y1 - y0), 1 + (7 * (r * cols + c) + 3 * r) % 40});
+    }
+  }
+  return cells;
+}
+
+// The maps made for GridCells, read at each cell's floor and above.
+long CompareCellFloors(const cv::Mat& image, const std::string& kernel, int rows, int cols,
+                       int b) {
+  const std::vector<Fast9Cell> cells = GridCells(image, rows, cols, b);
+  Fast9 fast;
+  EXPECT_TRUE(fast.Compute(image, cells, kernel));
+  long compared = 0;
+  for (const Fast9Cell& cell : cells) {
+    for (const int t : {cell.floor, cell.floor + 1, cell.floor + 9}) {
+      for (const bool nonmax : {true, false}) {
+        const long n = CompareCell(fast, image, cell.rect, t, nonmax, kernel);
+        if (n < 0) return compared;
+        compared += n;
       }
     }
   }
@@ -98,6 +144,8 @@ TEST(Fast9, EveryBuildFindsOpenCvsCornersOnNoiseAndPlateaus) {
     const cv::Mat image = NoiseAndPlateaus(size.height, size.width, 7u + size.width);
     for (const std::string& kernel : Fast9::Kernels()) {
       CompareGrid(image, kernel, 3, 4);
+      CompareGrid(image, kernel, 3, 4, 10);
+      if (size.width > 20) CompareCellFloors(image, kernel, 3, 4, 4);
     }
   }
 }
@@ -115,18 +163,34 @@ TEST(Fast9, EveryBuildFindsOpenCvsCornersOnRealFrames) {
     cv::pyrDown(image, half);
     for (const std::string& kernel : Fast9::Kernels()) {
       EXPECT_GT(CompareGrid(image, kernel, 4, 8), 10000) << kernel;
+      EXPECT_GT(CompareGrid(image, kernel, 4, 8, 20), 1000) << kernel;
       CompareGrid(half, kernel, 4, 8);
+      CompareGrid(half, kernel, 4, 8, 11);
+      EXPECT_GT(CompareCellFloors(image, kernel, 4, 8, 28), 10000) << kernel;
+      CompareCellFloors(half, kernel, 4, 8, 14);
     }
   }
 }
 
 TEST(Fast9, EveryBuildMakesThePortableMaps) {
   const cv::Mat image = NoiseAndPlateaus(120, 333, 99u);
+  for (const int floor : {0, 7, 30}) {
+    Fast9 reference;
+    ASSERT_TRUE(reference.Compute(image, floor, "portable"));
+    EXPECT_GT(cv::countNonZero(reference.peak()), 100) << floor;
+    for (const std::string& kernel : Fast9::Kernels()) {
+      Fast9 fast;
+      ASSERT_TRUE(fast.Compute(image, floor, kernel));
+      EXPECT_EQ(cv::countNonZero(fast.strength() != reference.strength()), 0) << kernel;
+      EXPECT_EQ(cv::countNonZero(fast.peak() != reference.peak()), 0) << kernel;
+    }
+  }
+  const std::vector<Fast9Cell> cells = GridCells(image, 3, 5, 9);
   Fast9 reference;
-  ASSERT_TRUE(reference.Compute(image, "portable"));
+  ASSERT_TRUE(reference.Compute(image, cells, "portable"));
   for (const std::string& kernel : Fast9::Kernels()) {
     Fast9 fast;
-    ASSERT_TRUE(fast.Compute(image, kernel));
+    ASSERT_TRUE(fast.Compute(image, cells, kernel));
     EXPECT_EQ(cv::countNonZero(fast.strength() != reference.strength()), 0) << kernel;
     EXPECT_EQ(cv::countNonZero(fast.peak() != reference.peak()), 0) << kernel;
   }
@@ -135,7 +199,7 @@ TEST(Fast9, EveryBuildMakesThePortableMaps) {
 TEST(Fast9, RefusesWhatItCannotMap) {
   Fast9 fast;
   EXPECT_FALSE(fast.Compute(cv::Mat(20, 20, CV_16UC1, cv::Scalar(0))));
-  EXPECT_FALSE(fast.Compute(cv::Mat(20, 20, CV_8UC1, cv::Scalar(0)), "no-such-build"));
+  EXPECT_FALSE(fast.Compute(cv::Mat(20, 20, CV_8UC1, cv::Scalar(0)), 0, "no-such-build"));
   std::vector<Feature2D> out;
   fast.Collect(cv::Rect(0, 0, 10, 10), 5, true, &out);  // no maps yet: nothing
   EXPECT_TRUE(out.empty());
