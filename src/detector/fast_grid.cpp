@@ -234,8 +234,8 @@ class FastGridDetectorImpl final : public FastGridDetector {
   // Threshold adaptation toward the target (Johansson 2.4) from a cell's raw
   // FAST count n, independent of retention, so it tracks the image contrast.
   // Returns -1 / +1 when the threshold went down / up, 0 when it stayed.
-  int AdaptThreshold(int n, double* t) const {
-    const double target = options_.target_per_cell;
+  int AdaptThreshold(int n, int target_per_cell, double* t) const {
+    const double target = target_per_cell;
     const double before = *t;
     if (n > target * (1.0 + options_.adapt_tolerance)) {
       *t *= options_.adapt_factor;
@@ -272,6 +272,9 @@ class FastGridDetectorImpl final : public FastGridDetector {
       return OkStatus();  // image too small for the border: nothing to detect
     }
     const RetainedIndex index(retained, options_.min_distance * scale);
+    const int target = L > 0 && options_.coarse_target_per_cell > 0
+                           ? options_.coarse_target_per_cell
+                           : options_.target_per_cell;
     // The 9/16 test from one pair of maps for every cell and pass (the same
     // corners as cv::FAST's, detector/fast9.h); other circles: cv::FAST.
     const Fast9* fast9 = nullptr;
@@ -294,7 +297,7 @@ class FastGridDetectorImpl final : public FastGridDetector {
         for (int pass = 0;; ++pass) {
           VO_RETURN_IF_ERROR(DetectInCell(image, fast9, x0, x1, y0, y1,
                                           static_cast<int>(std::lround(t)), &kps, &cell_feats));
-          const int step = AdaptThreshold(static_cast<int>(cell_feats.size()), &t);
+          const int step = AdaptThreshold(static_cast<int>(cell_feats.size()), target, &t);
           if (!settle || step >= 0 || pass + 1 >= kMaxSettlePasses) break;
         }
         st.counts[cell] = static_cast<int>(cell_feats.size());

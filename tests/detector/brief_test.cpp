@@ -46,6 +46,30 @@ TEST(Brief, HammingDistanceCountsBits) {
   EXPECT_EQ(HammingDistance(a, b), 256);
 }
 
+// Every count of rows (the vector build's steps of 4 and its tail) against
+// bit-by-bit counts of random descriptors.
+TEST(Brief, HammingDistancesOfManyRowsCountBits) {
+  std::mt19937 rng(20261224);
+  std::vector<std::uint8_t> bytes(kBriefBytes * 41);
+  for (std::uint8_t& b : bytes) b = static_cast<std::uint8_t>(rng());
+  std::memset(bytes.data() + kBriefBytes * 3, 0xFF, kBriefBytes);  // one all-ones row
+  const std::uint8_t* query = bytes.data() + kBriefBytes * 40;
+  for (int n = 0; n <= 40; ++n) {
+    std::vector<const std::uint8_t*> rows;
+    for (int k = 0; k < n; ++k) rows.push_back(bytes.data() + kBriefBytes * ((k * 7) % 40));
+    std::vector<int> got(static_cast<std::size_t>(n) + 1, -1);
+    HammingDistances(query, rows.data(), n, got.data());
+    for (int k = 0; k < n; ++k) {
+      int want = 0;
+      for (int i = 0; i < kBriefBytes; ++i) {
+        for (int bit = 0; bit < 8; ++bit) want += ((rows[k][i] ^ query[i]) >> bit) & 1;
+      }
+      EXPECT_EQ(got[static_cast<std::size_t>(k)], want) << "n " << n << " row " << k;
+    }
+    EXPECT_EQ(got[static_cast<std::size_t>(n)], -1) << "wrote past n = " << n;
+  }
+}
+
 TEST(Brief, PatternIsSeededAndValid) {
   BriefOptions o;
   auto a = BriefExtractor::Create(o), b = BriefExtractor::Create(o);

@@ -23,7 +23,11 @@ struct FastGridOptions {
   int grid_rows = 4;              ///< sub-frames down the image, [1, 64]
   int grid_cols = 8;              ///< sub-frames across the image, [1, 64]
   int target_per_cell = 25;       ///< wanted FAST detections per sub-frame, >= 1
-  int max_per_cell = 50;          ///< strongest kept per sub-frame, >= target_per_cell
+  /// The target where corners come from pyramid level 1 or above (detect_level
+  /// auto on blurred images, or fixed >= 1): 0 = target_per_cell (issue 17,
+  /// session 20: johansson keeps 32 there and takes 28 on sharp images).
+  int coarse_target_per_cell = 0;
+  int max_per_cell = 50;          ///< strongest kept per sub-frame, >= both targets
   int max_features = 1500;        ///< total cap after merging (strongest first), >= 1
   int initial_threshold = 20;     ///< FAST intensity threshold at start/Reset, grey levels
   int min_threshold = 3;          ///< lower clamp, [1, 254]
@@ -73,6 +77,7 @@ struct FastGridOptions {
     v("grid_rows", grid_rows);
     v("grid_cols", grid_cols);
     v("target_per_cell", target_per_cell);
+    v("coarse_target_per_cell", coarse_target_per_cell);
     v("max_per_cell", max_per_cell);
     v("max_features", max_features);
     v("initial_threshold", initial_threshold);
@@ -98,7 +103,9 @@ struct FastGridOptions {
     VO_VALIDATE(grid_rows >= 1 && grid_rows <= 64, "grid_rows", grid_rows);
     VO_VALIDATE(grid_cols >= 1 && grid_cols <= 64, "grid_cols", grid_cols);
     VO_VALIDATE(target_per_cell >= 1, "target_per_cell", target_per_cell);
-    VO_VALIDATE(max_per_cell >= target_per_cell, "max_per_cell", max_per_cell);
+    VO_VALIDATE(coarse_target_per_cell >= 0, "coarse_target_per_cell", coarse_target_per_cell);
+    VO_VALIDATE(max_per_cell >= target_per_cell && max_per_cell >= coarse_target_per_cell,
+                "max_per_cell", max_per_cell);
     VO_VALIDATE(max_features >= 1, "max_features", max_features);
     VO_VALIDATE(min_threshold >= 1 && min_threshold <= 254, "min_threshold", min_threshold);
     VO_VALIDATE(max_threshold >= min_threshold && max_threshold <= 254, "max_threshold",
