@@ -179,6 +179,9 @@ __attribute__((target("avx2"))) int ScanRowAvx2(const std::uint8_t* row, int x0,
       bits &= bits - 1;
     }
   }
+  // Cleared upper state before the scalar tail (GCC 12 makes it a tail jump
+  // without vzeroupper; legacy-SSE code after dirty AVX state runs slowly).
+  _mm256_zeroupper();
   return n + ScanRowPortable(row, x, x1, floor, xs + n);
 }
 

@@ -38,6 +38,7 @@
 
 #include "tracker/bilinear.h"
 #include "tracker/normal_equations.h"
+#include "tracker/warp_residuals.h"
 #include "vo/correlation/nav_corimg.h"
 #include "vo/geometry/prediction.h"
 #include "vo/geometry/so3.h"
@@ -491,6 +492,7 @@ class PredictedCorrelationTracker final : public Tracker {
     int level_final = 0;
     double score_final = 0.0;
     std::vector<Eigen::Vector2d> xs;
+    std::vector<double> xs_x, xs_y;  // xs by coordinate, for the trials' kernel
     std::vector<double> templ, res, res_try, warped;
     NormalEquations ne;
     for (int k : options_.refine_levels) {
@@ -502,11 +504,15 @@ class PredictedCorrelationTracker final : public Tracker {
       const int cx = RoundToInt(up.x()), cy = RoundToInt(up.y());
       if (cx - R < 0 || cy - R < 0 || cx + R >= P.cols || cy + R >= P.rows) continue;
       xs.clear();
+      xs_x.clear();
+      xs_y.clear();
       templ.clear();
       for (int r = cy - R; r <= cy + R; ++r) {
         const std::uint8_t* row = P.ptr<std::uint8_t>(r);
         for (int c = cx - R; c <= cx + R; ++c) {
           xs.emplace_back(c - up.x(), r - up.y());
+          xs_x.push_back(xs.back().x());
+          xs_y.push_back(xs.back().y());
           templ.push_back(row[c]);
         }
       }
@@ -538,7 +544,19 @@ class PredictedCorrelationTracker final : public Tracker {
         if (!delta.allFinite()) break;
         const Vector10d th_try = th + delta;
         double cost_try = 0.0;
-        bool ok = Evaluate(C, xs, templ, uref, th_try, &res_try, nullptr, nullptr);
+        // The trial's residuals only (Evaluate's arithmetic without the
+        // gradient: tracker/warp_residuals.h).
+        res_try.resize(xs.size());
+        WarpTrial trial;
+        trial.image = &C;
+        trial.xs_x = xs_x.data();
+        trial.xs_y = xs_y.data();
+        trial.templ = templ.data();
+        trial.n = static_cast<int>(xs.size());
+        trial.uref_x = uref.x();
+        trial.uref_y = uref.y();
+        trial.th = th_try.data();
+        const bool ok = WarpResiduals(trial, res_try.data());
         if (ok) {
           for (double e : res_try) cost_try += e * e;
         }

@@ -1,4 +1,4 @@
-// vo-test-libs: vo_core vo_correlation vo_geometry_so3 vo_tracker_predicted_correlation vo_tracker_normal_equations
+// vo-test-libs: vo_core vo_correlation vo_geometry_so3 vo_tracker_predicted_correlation vo_tracker_normal_equations vo_tracker_warp_residuals
 // Copyright (c) 2026 The vo authors. BSD-3-Clause.
 //
 // Tests of the JPL predicted-correlation tracker (Doc 6.5 p.20-23) on an exact

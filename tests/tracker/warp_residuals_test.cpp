@@ -1,0 +1,123 @@
+// vo-test-libs: vo_core vo_tracker_warp_residuals
+// Copyright (c) 2026 The vo authors. BSD-3-Clause.
+//
+// src/tracker/warp_residuals.h: every build gives the portable build's bits
+// and its decision (false when a sample leaves the image or a denominator is
+// too small), on warps near the identity and far from it, patches inside the
+// image, at its edges (the scalar byte reads) and leaving it; and the portable
+// build is the per-pixel Bilinear form the tracker used.
+#include "tracker/warp_residuals.h"
+
+#include <cmath>
+#include <cstring>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "tracker/bilinear.h"
+
+namespace vo {
+namespace internal {
+namespace {
+
+struct Patch {
+  std::vector<double> x, y, templ;
+};
+
+Patch MakePatch(int side, std::mt19937_64* gen) {
+  std::uniform_real_distribution<double> frac(-0.5, 0.5), grey(0.0, 255.0);
+  Patch p;
+  const double ox = frac(*gen), oy = frac(*gen);
+  const int r = side / 2;
+  for (int v = -r; v <= r; ++v) {
+    for (int u = -r; u <= r; ++u) {
+      p.x.push_back(u - ox);
+      p.y.push_back(v - oy);
+      p.templ.push_back(std::round(grey(*gen)));
+    }
+  }
+  return p;
+}
+
+WarpTrial Trial(const cv::Mat& image, const Patch& p, double ux, double uy, const double* th) {
+  WarpTrial t;
+  t.image = &image;
+  t.xs_x = p.x.data();
+  t.xs_y = p.y.data();
+  t.templ = p.templ.data();
+  t.n = static_cast<int>(p.x.size());
+  t.uref_x = ux;
+  t.uref_y = uy;
+  t.th = th;
+  return t;
+}
+
+TEST(WarpResiduals, EveryBuildGivesThePortableBitsAndDecision) {
+  cv::Mat image(120, 203, CV_8UC1);
+  cv::RNG rng(20261224);
+  rng.fill(image, cv::RNG::UNIFORM, 0, 256);
+  std::mt19937_64 gen(7);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::uniform_real_distribution<double> at_x(-10.0, image.cols + 10.0),
+      at_y(-10.0, image.rows + 10.0);
+  const std::vector<std::string> kernels = WarpResidualKernels();
+  ASSERT_FALSE(kernels.empty());
+  EXPECT_EQ(kernels.back(), "portable");
+  int accepted = 0, refused = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    const int side = trial % 3 == 0 ? 15 : (trial % 3 == 1 ? 7 : 5);  // 225, 49, 25 pixels
+    const Patch p = MakePatch(side, &gen);
+    const double far = trial % 10 == 0 ? 1.0 : 0.05;  // now and then a strong warp
+    double th[10] = {1.0 + far * unit(gen), far * unit(gen), far * unit(gen),
+                     1.0 + far * unit(gen), 3.0 * unit(gen), 3.0 * unit(gen),
+                     0.02 * far * unit(gen), 0.02 * far * unit(gen), 1.0 + 0.1 * unit(gen),
+                     5.0 * unit(gen)};
+    // Centres anywhere from outside to inside, so patches cross every edge.
+    const double ux = at_x(gen), uy = at_y(gen);
+    std::vector<double> want(p.x.size(), -1.0);
+    const bool ok = WarpResidualsWithKernel("portable", Trial(image, p, ux, uy, th), want.data());
+    (ok ? accepted : refused) += 1;
+    for (const std::string& k : kernels) {
+      std::vector<double> got(p.x.size(), -2.0);
+      ASSERT_EQ(WarpResidualsWithKernel(k, Trial(image, p, ux, uy, th), got.data()), ok)
+          << k << " trial " << trial;
+      if (!ok) continue;
+      ASSERT_EQ(std::memcmp(got.data(), want.data(), got.size() * sizeof(double)), 0)
+          << k << " trial " << trial;
+    }
+  }
+  // Both outcomes, many times each.
+  EXPECT_GT(accepted, 500);
+  EXPECT_GT(refused, 500);
+}
+
+TEST(WarpResiduals, PortableIsBilinearOfTheWarpedPixel) {
+  cv::Mat image(40, 50, CV_8UC1);
+  cv::RNG rng(3);
+  rng.fill(image, cv::RNG::UNIFORM, 0, 256);
+  std::mt19937_64 gen(11);
+  const Patch p = MakePatch(5, &gen);
+  const double th[10] = {1.01, 0.02, -0.01, 0.99, 0.3, -0.2, 0.001, -0.002, 1.05, 2.0};
+  std::vector<double> res(p.x.size());
+  ASSERT_TRUE(WarpResidualsWithKernel("portable", Trial(image, p, 20.5, 18.25, th), res.data()));
+  for (std::size_t i = 0; i < p.x.size(); ++i) {
+    const double den = 1.0 + (th[6] * p.x[i] + th[7] * p.y[i]);
+    const double wx = ((th[0] * p.x[i] + th[1] * p.y[i]) + th[4]) / den;
+    const double wy = ((th[2] * p.x[i] + th[3] * p.y[i]) + th[5]) / den;
+    double v;
+    ASSERT_TRUE(Bilinear(image, 20.5 + wx, 18.25 + wy, &v));
+    EXPECT_EQ(res[i], th[8] * v + th[9] - p.templ[i]) << i;
+  }
+  // A denominator at 0.1 and a centre off the image: refused.
+  const double flat[10] = {1.0, 0.0, 0.0, 1.0, 0.0, 0.0, -0.45, 0.0, 1.0, 0.0};
+  EXPECT_FALSE(WarpResidualsWithKernel("portable", Trial(image, p, 20.0, 18.0, flat), res.data()));
+  EXPECT_FALSE(WarpResidualsWithKernel("portable", Trial(image, p, -3.0, 18.0, th), res.data()));
+  EXPECT_FALSE(WarpResidualsWithKernel("no-such-build", Trial(image, p, 20.5, 18.25, th),
+                                       res.data()));
+}
+
+}  // namespace
+}  // namespace internal
+}  // namespace vo
