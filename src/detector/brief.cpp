@@ -18,6 +18,10 @@
 
 #include <opencv2/imgproc.hpp>
 
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#endif
+
 namespace vo {
 namespace {
 
@@ -200,8 +204,52 @@ __attribute__((target("popcnt"))) void HammingDistancesPopcnt(const std::uint8_t
   HammingDistancesBody(query, rows, n, out);
 }
 
+// And an AVX-512 VPOPCNTDQ build (issue 17, session 20): four rows per step,
+// two in each 512-bit register, each row's four 64-bit popcounts summed by an
+// unpack-and-add and a lane swap-and-add. Integer counts: the same distances.
+// GCC 12 warns inside its own AVX-512 intrinsics (their undefined pass-through
+// operands: GCC PR105593); the code here initialises what it uses.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
+// The 64-bit popcounts of rows a and b xor q (q: the query in both halves).
+__attribute__((always_inline, target("avx512f,avx512vpopcntdq"))) inline __m512i PairCounts(
+    const std::uint8_t* a, const std::uint8_t* b, __m512i q) {
+  const __m256i lo = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(a));
+  const __m256i hi = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(b));
+  const __m512i both = _mm512_inserti64x4(_mm512_castsi256_si512(lo), hi, 1);
+  return _mm512_popcnt_epi64(_mm512_xor_si512(both, q));
+}
+
+__attribute__((target("avx512f,avx512vpopcntdq"))) void HammingDistancesAvx512(
+    const std::uint8_t* query, const std::uint8_t* const* rows, int n, int* out) {
+  const __m256i q256 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(query));
+  const __m512i q = _mm512_inserti64x4(_mm512_castsi256_si512(q256), q256, 1);
+  // Words (row, word): a = (k, 0-3), (k+1, 0-3); b = (k+2, 0-3), (k+3, 0-3).
+  const __m512i order = _mm512_setr_epi64(0, 4, 1, 5, 0, 0, 0, 0);
+  int k = 0;
+  for (; k + 4 <= n; k += 4) {
+    const __m512i a = PairCounts(rows[k], rows[k + 1], q);
+    const __m512i b = PairCounts(rows[k + 2], rows[k + 3], q);
+    // 128-bit lane i holds [a's words 2i + (2i+1), b's words 2i + (2i+1)].
+    const __m512i s = _mm512_add_epi64(_mm512_unpacklo_epi64(a, b), _mm512_unpackhi_epi64(a, b));
+    // Lanes 0 + 1 and 2 + 3: qwords 0, 1, 4, 5 are rows k, k+2, k+1, k+3.
+    const __m512i t = _mm512_add_epi64(s, _mm512_shuffle_i64x2(s, s, _MM_SHUFFLE(2, 3, 0, 1)));
+    const __m256i d = _mm512_cvtepi64_epi32(_mm512_permutexvar_epi64(order, t));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + k), _mm256_castsi256_si128(d));
+  }
+  // The scalar rest with the upper register state cleared (GCC 12 emits the
+  // call as a tail jump without vzeroupper: warp_residuals.cpp).
+  _mm256_zeroupper();
+  HammingDistancesPopcnt(query, rows + k, n - k, out + k);
+}
+#pragma GCC diagnostic pop
+
 HammingFn PickHamming() {
   __builtin_cpu_init();
+  if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vpopcntdq")) {
+    return &HammingDistancesAvx512;
+  }
   return __builtin_cpu_supports("popcnt") ? &HammingDistancesPopcnt : &HammingDistancesPortable;
 }
 #else
