@@ -417,59 +417,33 @@ class PredictedCorrelationTracker final : public Tracker {
     std::vector<double> rows;  // n x 10, the scratch of the last evaluation
   };
 
-  bool Evaluate(const cv::Mat& C, const std::vector<Eigen::Vector2d>& xs,
-                const std::vector<double>& templ, const Eigen::Vector2d& uref_k,
-                const Vector10d& th, std::vector<double>* res, NormalEquations* ne,
-                std::vector<double>* warped) const {
-    const std::size_t n = xs.size();
+  // The residuals at th and, with `ne`, the normal equations (their Jacobian
+  // rows kept in ne->rows) and the warped patch (`warped`, then required):
+  // tracker/warp_residuals.h's kernels, Doc 6.5 p.22's "mrq minimize" model.
+  bool Evaluate(const cv::Mat& C, const std::vector<double>& xs_x,
+                const std::vector<double>& xs_y, const std::vector<double>& templ,
+                const Eigen::Vector2d& uref_k, const Vector10d& th, std::vector<double>* res,
+                NormalEquations* ne, std::vector<double>* warped) const {
+    const std::size_t n = xs_x.size();
     res->resize(n);
-    if (ne != nullptr) {
-      ne->H.setZero();
-      ne->b.setZero();
-      ne->rows.resize(n * kNumParams);
-    }
-    if (warped != nullptr) warped->resize(n);
-    Eigen::Matrix2d A;
-    A << th[0], th[1], th[2], th[3];
-    const Eigen::Vector2d t(th[4], th[5]), g(th[6], th[7]);
-    const double alpha = th[8], beta = th[9];
-    for (std::size_t i = 0; i < n; ++i) {
-      const Eigen::Vector2d& x = xs[i];
-      const Eigen::Vector2d num = A * x + t;
-      const double den = 1.0 + g.dot(x);
-      if (!(den > 0.1)) return false;
-      const Eigen::Vector2d w = num / den;
-      const Eigen::Vector2d y = uref_k + w;
-      double v, gx = 0.0, gy = 0.0;
-      if (ne != nullptr) {
-        if (!SampleWithGradient(C, y.x(), y.y(), &v, &gx, &gy)) return false;
-      } else if (!Bilinear(C, y.x(), y.y(), &v)) {
-        return false;
-      }
-      (*res)[i] = alpha * v + beta - templ[i];
-      if (warped != nullptr) (*warped)[i] = v;
-      if (ne != nullptr) {
-        const double ax = alpha * gx / den, ay = alpha * gy / den;
-        double* row = ne->rows.data() + i * kNumParams;
-        row[0] = ax * x.x();
-        row[1] = ax * x.y();
-        row[2] = ay * x.x();
-        row[3] = ay * x.y();
-        row[4] = ax;
-        row[5] = ay;
-        // dy/dg_j = -w x_j / den.
-        const double gw = ax * w.x() + ay * w.y();
-        row[6] = -gw * x.x();
-        row[7] = -gw * x.y();
-        row[8] = v;
-        row[9] = 1.0;
-      }
-    }
+    WarpTrial trial;
+    trial.image = &C;
+    trial.xs_x = xs_x.data();
+    trial.xs_y = xs_y.data();
+    trial.templ = templ.data();
+    trial.n = static_cast<int>(n);
+    trial.uref_x = uref_k.x();
+    trial.uref_y = uref_k.y();
+    trial.th = th.data();
+    if (ne == nullptr) return WarpResiduals(trial, res->data());
+    ne->H.setZero();
+    ne->b.setZero();
+    ne->rows.resize(n * kNumParams);
+    warped->resize(n);
+    if (!WarpJacobian(trial, res->data(), warped->data(), ne->rows.data())) return false;
     // H is symmetric, so its storage order does not matter.
-    if (ne != nullptr) {
-      NormalEquations10(ne->rows.data(), res->data(), static_cast<int>(n), ne->H.data(),
-                        ne->b.data());
-    }
+    NormalEquations10(ne->rows.data(), res->data(), static_cast<int>(n), ne->H.data(),
+                      ne->b.data());
     return true;
   }
 
@@ -491,8 +465,7 @@ class PredictedCorrelationTracker final : public Tracker {
     double sigma2_final = 0.0;
     int level_final = 0;
     double score_final = 0.0;
-    std::vector<Eigen::Vector2d> xs;
-    std::vector<double> xs_x, xs_y;  // xs by coordinate, for the trials' kernel
+    std::vector<double> xs_x, xs_y;  // the patch pixels' offsets from its centre
     std::vector<double> templ, res, res_try, warped;
     NormalEquations ne;
     for (int k : options_.refine_levels) {
@@ -503,16 +476,14 @@ class PredictedCorrelationTracker final : public Tracker {
       const Eigen::Vector2d uref = ToLevel(u_ref0, k);
       const int cx = RoundToInt(up.x()), cy = RoundToInt(up.y());
       if (cx - R < 0 || cy - R < 0 || cx + R >= P.cols || cy + R >= P.rows) continue;
-      xs.clear();
       xs_x.clear();
       xs_y.clear();
       templ.clear();
       for (int r = cy - R; r <= cy + R; ++r) {
         const std::uint8_t* row = P.ptr<std::uint8_t>(r);
         for (int c = cx - R; c <= cx + R; ++c) {
-          xs.emplace_back(c - up.x(), r - up.y());
-          xs_x.push_back(xs.back().x());
-          xs_y.push_back(xs.back().y());
+          xs_x.push_back(c - up.x());
+          xs_y.push_back(r - up.y());
           templ.push_back(row[c]);
         }
       }
@@ -522,7 +493,7 @@ class PredictedCorrelationTracker final : public Tracker {
       // A level whose warped patch leaves the current image is skipped. res,
       // ne and warped are kept at th (SampleWithGradient's value is
       // Bilinear's, bit for bit: tracker/bilinear.h).
-      if (!Evaluate(C, xs, templ, uref, th, &res, &ne, &warped)) continue;
+      if (!Evaluate(C, xs_x, xs_y, templ, uref, th, &res, &ne, &warped)) continue;
       double cost = 0.0;
       for (double e : res) cost += e * e;
       double lambda = 1e-3;
@@ -544,19 +515,8 @@ class PredictedCorrelationTracker final : public Tracker {
         if (!delta.allFinite()) break;
         const Vector10d th_try = th + delta;
         double cost_try = 0.0;
-        // The trial's residuals only (Evaluate's arithmetic without the
-        // gradient: tracker/warp_residuals.h).
-        res_try.resize(xs.size());
-        WarpTrial trial;
-        trial.image = &C;
-        trial.xs_x = xs_x.data();
-        trial.xs_y = xs_y.data();
-        trial.templ = templ.data();
-        trial.n = static_cast<int>(xs.size());
-        trial.uref_x = uref.x();
-        trial.uref_y = uref.y();
-        trial.th = th_try.data();
-        const bool ok = WarpResiduals(trial, res_try.data());
+        // The trial's residuals only: most trials are rejected.
+        const bool ok = Evaluate(C, xs_x, xs_y, templ, uref, th_try, &res_try, nullptr, nullptr);
         if (ok) {
           for (double e : res_try) cost_try += e * e;
         }
@@ -566,7 +526,7 @@ class PredictedCorrelationTracker final : public Tracker {
           cost = cost_try;
           rejections = 0;
           lambda = std::max(lambda * 0.1, 1e-9);
-          if (!Evaluate(C, xs, templ, uref, th, &res, &ne, &warped)) return false;
+          if (!Evaluate(C, xs_x, xs_y, templ, uref, th, &res, &ne, &warped)) return false;
           if (negligible ||
               (delta.segment<2>(4).norm() < 1e-4 && delta.head<4>().cwiseAbs().maxCoeff() < 1e-5)) {
             break;

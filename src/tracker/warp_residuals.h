@@ -37,7 +37,21 @@ struct WarpTrial {
 /// [0, cols - 1] x [0, rows - 1]: Evaluate's tests.
 bool WarpResiduals(const WarpTrial& trial, double* res);
 
-/// Every build this CPU runs, the run-time choice first ("portable" last).
+/// The Jacobian row's length: the 10 warp parameters.
+constexpr int kWarpParams = 10;
+
+/// WarpResiduals with, per pixel, the sampled value warped[i] and the LM's
+/// Jacobian row rows[10 i .. 10 i + 9] (d r / d th, the gradient from
+/// tracker/bilinear.h's SampleWithGradient), as Evaluate forms them; false as
+/// WarpResiduals, or when a sample's gradient would leave the image.
+bool WarpJacobian(const WarpTrial& trial, double* res, double* warped, double* rows);
+
+/// WarpJacobian with the named build (tests); false also for an unknown name.
+bool WarpJacobianWithKernel(const std::string& kernel, const WarpTrial& trial, double* res,
+                            double* warped, double* rows);
+
+/// Every build this CPU runs, the run-time choice first ("portable" last);
+/// WarpResiduals and WarpJacobian have the same builds.
 std::vector<std::string> WarpResidualKernels();
 
 /// WarpResiduals with the named build (tests); false also for an unknown name.

@@ -65,7 +65,7 @@ TEST(WarpResiduals, EveryBuildGivesThePortableBitsAndDecision) {
   const std::vector<std::string> kernels = WarpResidualKernels();
   ASSERT_FALSE(kernels.empty());
   EXPECT_EQ(kernels.back(), "portable");
-  int accepted = 0, refused = 0;
+  int accepted = 0, refused = 0, with_rows = 0;
   for (int trial = 0; trial < 3000; ++trial) {
     const int side = trial % 3 == 0 ? 15 : (trial % 3 == 1 ? 7 : 5);  // 225, 49, 25 pixels
     const Patch p = MakePatch(side, &gen);
@@ -79,18 +79,40 @@ TEST(WarpResiduals, EveryBuildGivesThePortableBitsAndDecision) {
     std::vector<double> want(p.x.size(), -1.0);
     const bool ok = WarpResidualsWithKernel("portable", Trial(image, p, ux, uy, th), want.data());
     (ok ? accepted : refused) += 1;
+    const std::size_t n = p.x.size();
+    std::vector<double> want_r(n, -1.0), want_v(n, -1.0), want_rows(n * kWarpParams, -1.0);
+    const bool ok_rows = WarpJacobianWithKernel("portable", Trial(image, p, ux, uy, th),
+                                                want_r.data(), want_v.data(), want_rows.data());
+    if (ok_rows) ++with_rows;
+    if (ok_rows) {
+      ASSERT_TRUE(ok) << trial;  // the gradient needs more of the image, never less
+      ASSERT_EQ(std::memcmp(want_r.data(), want.data(), n * sizeof(double)), 0) << trial;
+    }
     for (const std::string& k : kernels) {
-      std::vector<double> got(p.x.size(), -2.0);
+      std::vector<double> got(n, -2.0);
       ASSERT_EQ(WarpResidualsWithKernel(k, Trial(image, p, ux, uy, th), got.data()), ok)
           << k << " trial " << trial;
-      if (!ok) continue;
-      ASSERT_EQ(std::memcmp(got.data(), want.data(), got.size() * sizeof(double)), 0)
+      std::vector<double> r(n, -2.0), v(n, -2.0), rows(n * kWarpParams, -2.0);
+      ASSERT_EQ(WarpJacobianWithKernel(k, Trial(image, p, ux, uy, th), r.data(), v.data(),
+                                       rows.data()),
+                ok_rows)
           << k << " trial " << trial;
+      if (ok) {
+        ASSERT_EQ(std::memcmp(got.data(), want.data(), n * sizeof(double)), 0)
+            << k << " trial " << trial;
+      }
+      if (ok_rows) {
+        ASSERT_EQ(std::memcmp(r.data(), want_r.data(), n * sizeof(double)), 0) << k << trial;
+        ASSERT_EQ(std::memcmp(v.data(), want_v.data(), n * sizeof(double)), 0) << k << trial;
+        ASSERT_EQ(std::memcmp(rows.data(), want_rows.data(), rows.size() * sizeof(double)), 0)
+            << k << " trial " << trial;
+      }
     }
   }
   // Both outcomes, many times each.
   EXPECT_GT(accepted, 500);
   EXPECT_GT(refused, 500);
+  EXPECT_GT(with_rows, 500);
 }
 
 TEST(WarpResiduals, PortableIsBilinearOfTheWarpedPixel) {
@@ -109,6 +131,24 @@ TEST(WarpResiduals, PortableIsBilinearOfTheWarpedPixel) {
     double v;
     ASSERT_TRUE(Bilinear(image, 20.5 + wx, 18.25 + wy, &v));
     EXPECT_EQ(res[i], th[8] * v + th[9] - p.templ[i]) << i;
+  }
+  // The Jacobian rows: SampleWithGradient's value and gradient in Evaluate's
+  // expressions.
+  std::vector<double> r(p.x.size()), v(p.x.size()), rows(p.x.size() * kWarpParams);
+  ASSERT_TRUE(WarpJacobianWithKernel("portable", Trial(image, p, 20.5, 18.25, th), r.data(),
+                                     v.data(), rows.data()));
+  for (std::size_t i = 0; i < p.x.size(); ++i) {
+    const double den = 1.0 + (th[6] * p.x[i] + th[7] * p.y[i]);
+    const double wx = ((th[0] * p.x[i] + th[1] * p.y[i]) + th[4]) / den;
+    const double wy = ((th[2] * p.x[i] + th[3] * p.y[i]) + th[5]) / den;
+    double s, gx, gy;
+    ASSERT_TRUE(SampleWithGradient(image, 20.5 + wx, 18.25 + wy, &s, &gx, &gy));
+    EXPECT_EQ(r[i], res[i]);
+    EXPECT_EQ(v[i], s);
+    const double ax = th[8] * gx / den, ay = th[8] * gy / den, gw = ax * wx + ay * wy;
+    const double want[kWarpParams] = {ax * p.x[i], ax * p.y[i], ay * p.x[i], ay * p.y[i], ax,
+                                      ay, -gw * p.x[i], -gw * p.y[i], s, 1.0};
+    for (int j = 0; j < kWarpParams; ++j) EXPECT_EQ(rows[i * kWarpParams + j], want[j]) << i;
   }
   // A denominator at 0.1 and a centre off the image: refused.
   const double flat[10] = {1.0, 0.0, 0.0, 1.0, 0.0, 0.0, -0.45, 0.0, 1.0, 0.0};
