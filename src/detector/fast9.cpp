@@ -285,7 +285,9 @@ const std::vector<NamedBuilds>& AllBuilds() {
   static const std::vector<NamedBuilds> all = [] {
     std::vector<NamedBuilds> b;
 #if VO_HAVE_AVX2_DISPATCH
-    if (CpuHasAvx512bw()) b.push_back({{&StrengthRowAvx512, &PeakRowAvx512, &ScanRowAvx512}, "avx512bw"});
+    if (CpuHasAvx512bw()) {
+      b.push_back({{&StrengthRowAvx512, &PeakRowAvx512, &ScanRowAvx512}, "avx512bw"});
+    }
     if (CpuHasAvx2()) b.push_back({{&StrengthRowAvx2, &PeakRowAvx2, &ScanRowAvx2}, "avx2"});
 #endif
     b.push_back({{&StrengthRowPortable, &PeakRowPortable, &ScanRowPortable}, "portable"});

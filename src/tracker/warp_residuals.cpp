@@ -150,6 +150,19 @@ __attribute__((always_inline, target("avx512f,avx512vl"))) inline bool WarpLanes
   return true;
 }
 
+// Byte c of each 32-bit lane of q.
+__attribute__((always_inline, target("avx512f,avx512vl"))) inline __m256i ByteOf(__m256i q, int c) {
+  return _mm256_and_si256(_mm256_srli_epi32(q, 8 * c), _mm256_set1_epi32(0xff));
+}
+
+// Bilinear's row interpolation a + f (b - a) of the lanes' bytes a, b.
+__attribute__((always_inline, target("avx512f,avx512vl"))) inline __m512d RowInterp(__m256i a,
+                                                                                   __m256i b,
+                                                                                   __m512d f) {
+  return _mm512_add_pd(_mm512_cvtepi32_pd(a),
+                       _mm512_mul_pd(f, _mm512_cvtepi32_pd(_mm256_sub_epi32(b, a))));
+}
+
 __attribute__((target("avx512f,avx512vl"))) bool Avx512(const WarpTrial& w, double* res) {
   const cv::Mat& img = *w.image;
   const Lanes p = Broadcast(w);
@@ -184,7 +197,8 @@ __attribute__((target("avx512f,avx512vl"))) bool Avx512(const WarpTrial& w, doub
     const __m256i offset = _mm256_add_epi32(_mm256_mullo_epi32(cy, vstep), cx);
     if (_mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpgt_epi32(cx, gather_x_max))) == 0) {
       q0 = _mm256_i32gather_epi32(reinterpret_cast<const int*>(base), offset, 1);
-      q1 = _mm256_i32gather_epi32(reinterpret_cast<const int*>(base), _mm256_add_epi32(offset, vstep), 1);
+      q1 = _mm256_i32gather_epi32(reinterpret_cast<const int*>(base),
+                                  _mm256_add_epi32(offset, vstep), 1);
     } else {
       alignas(32) int off[8], v0[8], v1[8];
       _mm256_store_si256(reinterpret_cast<__m256i*>(off), offset);
@@ -200,10 +214,7 @@ __attribute__((target("avx512f,avx512vl"))) bool Avx512(const WarpTrial& w, doub
     const __m256i r01 = _mm256_and_si256(_mm256_srli_epi32(q0, 8), low_byte);
     const __m256i r10 = _mm256_and_si256(q1, low_byte);
     const __m256i r11 = _mm256_and_si256(_mm256_srli_epi32(q1, 8), low_byte);
-    const __m512d top = _mm512_add_pd(_mm512_cvtepi32_pd(r00),
-                                      _mm512_mul_pd(fx, _mm512_cvtepi32_pd(_mm256_sub_epi32(r01, r00))));
-    const __m512d bot = _mm512_add_pd(_mm512_cvtepi32_pd(r10),
-                                      _mm512_mul_pd(fx, _mm512_cvtepi32_pd(_mm256_sub_epi32(r11, r10))));
+    const __m512d top = RowInterp(r00, r01, fx), bot = RowInterp(r10, r11, fx);
     const __m512d v = _mm512_add_pd(top, _mm512_mul_pd(fy, _mm512_sub_pd(bot, top)));
     const __m512d r = _mm512_sub_pd(_mm512_add_pd(_mm512_mul_pd(p.alpha, v), p.beta),
                                     _mm512_loadu_pd(w.templ + i));
@@ -214,19 +225,6 @@ __attribute__((target("avx512f,avx512vl"))) bool Avx512(const WarpTrial& w, doub
   // code after it then ran ~50 % slower (jpl's tracker 6.6 -> 9.9 ms per frame).
   _mm256_zeroupper();
   return PixelsFrom(w, i, res);
-}
-
-// Byte c of each 32-bit lane of q.
-__attribute__((always_inline, target("avx512f,avx512vl"))) inline __m256i ByteOf(__m256i q, int c) {
-  return _mm256_and_si256(_mm256_srli_epi32(q, 8 * c), _mm256_set1_epi32(0xff));
-}
-
-// Bilinear's row interpolation a + f (b - a) of the lanes' bytes a, b.
-__attribute__((always_inline, target("avx512f,avx512vl"))) inline __m512d RowInterp(__m256i a,
-                                                                                   __m256i b,
-                                                                                   __m512d f) {
-  return _mm512_add_pd(_mm512_cvtepi32_pd(a),
-                       _mm512_mul_pd(f, _mm512_cvtepi32_pd(_mm256_sub_epi32(b, a))));
 }
 
 // The row interpolation over columns c - 1 and c of gathered row r (rows
@@ -280,7 +278,8 @@ __attribute__((always_inline, target("avx512f,avx512vl"))) inline bool GradientS
   const int* base = reinterpret_cast<const int*>(img.ptr<std::uint8_t>(0));
   __m256i q[4];
   for (int r = 0; r < 4; ++r) {
-    q[r] = _mm256_i32gather_epi32(base, _mm256_add_epi32(o, _mm256_mullo_epi32(_mm256_set1_epi32(r), vstep)), 1);
+    const __m256i row = _mm256_add_epi32(o, _mm256_mullo_epi32(_mm256_set1_epi32(r), vstep));
+    q[r] = _mm256_i32gather_epi32(base, row, 1);
   }
   const __m512d h00 = H(q, 1, 1, fx), h10 = H(q, 2, 1, fx);
   *v = _mm512_add_pd(h00, _mm512_mul_pd(fy, _mm512_sub_pd(h10, h00)));
