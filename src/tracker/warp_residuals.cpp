@@ -163,8 +163,15 @@ __attribute__((always_inline, target("avx512f,avx512vl"))) inline __m512d RowInt
                        _mm512_mul_pd(f, _mm512_cvtepi32_pd(_mm256_sub_epi32(b, a))));
 }
 
+// The gathers' byte offsets are 32-bit: an image of 2 GiB or more takes the
+// scalar form.
+bool GathersReach(const cv::Mat& img) {
+  return static_cast<double>(img.step[0]) * img.rows < 2147483647.0;
+}
+
 __attribute__((target("avx512f,avx512vl"))) bool Avx512(const WarpTrial& w, double* res) {
   const cv::Mat& img = *w.image;
+  if (!GathersReach(img)) return PixelsFrom(w, 0, res);
   const Lanes p = Broadcast(w);
   const __m512d zero = _mm512_setzero_pd();
   const __m512d x_max = _mm512_set1_pd(img.cols - 1), y_max = _mm512_set1_pd(img.rows - 1);
@@ -299,6 +306,7 @@ __attribute__((always_inline, target("avx512f,avx512vl"))) inline bool GradientS
 
 __attribute__((target("avx512f,avx512vl"))) bool Avx512Rows(const WarpTrial& w, double* res,
                                                              double* warped, double* rows) {
+  if (!GathersReach(*w.image)) return RowsFrom(w, 0, res, warped, rows);
   const Lanes p = Broadcast(w);
   const __m512d alpha = p.alpha;
   int i = 0;

@@ -158,6 +158,36 @@ TEST(WarpResiduals, PortableIsBilinearOfTheWarpedPixel) {
                                        res.data()));
 }
 
+// An image of more than 2 GiB (only the pages near the patch touched): the
+// vector builds' 32-bit gather offsets would wrap there; they give the
+// portable build's bits.
+TEST(WarpResiduals, ImagesBeyondTwoGigabytesGiveThePortableBits) {
+  const int rows = 1100000, cols = 2000;  // 2.2e9 bytes
+  cv::Mat image(rows, cols, CV_8UC1);
+  const cv::Rect near(900, rows - 60, 200, 50);
+  cv::RNG rng(5);
+  cv::Mat region = image(near);
+  rng.fill(region, cv::RNG::UNIFORM, 0, 256);
+  std::mt19937_64 gen(13);
+  const Patch p = MakePatch(15, &gen);
+  const double th[10] = {1.01, 0.02, -0.01, 0.99, 0.3, -0.2, 0.001, -0.002, 1.05, 2.0};
+  const double ux = 1000.25, uy = rows - 35.5;
+  const std::size_t n = p.x.size();
+  std::vector<double> want(n), want_v(n), want_rows(n * kWarpParams);
+  ASSERT_TRUE(WarpResidualsWithKernel("portable", Trial(image, p, ux, uy, th), want.data()));
+  ASSERT_TRUE(WarpJacobianWithKernel("portable", Trial(image, p, ux, uy, th), want.data(),
+                                     want_v.data(), want_rows.data()));
+  for (const std::string& k : WarpResidualKernels()) {
+    std::vector<double> r(n), v(n), jr(n * kWarpParams);
+    ASSERT_TRUE(WarpResidualsWithKernel(k, Trial(image, p, ux, uy, th), r.data())) << k;
+    EXPECT_EQ(std::memcmp(r.data(), want.data(), n * sizeof(double)), 0) << k;
+    ASSERT_TRUE(WarpJacobianWithKernel(k, Trial(image, p, ux, uy, th), r.data(), v.data(),
+                                       jr.data()))
+        << k;
+    EXPECT_EQ(std::memcmp(jr.data(), want_rows.data(), jr.size() * sizeof(double)), 0) << k;
+  }
+}
+
 }  // namespace
 }  // namespace internal
 }  // namespace vo
