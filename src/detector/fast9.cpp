@@ -352,13 +352,18 @@ bool FloorRow(const std::vector<Fast9Cell>& cells, int y, int cols, std::vector<
   return !cover->empty();
 }
 
+// `cover` and `floors` are scratch (their buffers kept between calls); they
+// start empty here, so the first row computes its floors.
 void MakeStrength(const cv::Mat& image, const std::vector<Fast9Cell>& cells, const Builds& b,
+                  std::vector<int>* cover_scratch, std::vector<std::uint8_t>* floor_scratch,
                   cv::Mat* m) {
   MakeFramedMap(image.size(), m);
   if (image.rows < 7 || image.cols < 7) return;
   const std::uint8_t* rows[7];
-  std::vector<int> cover;
-  std::vector<std::uint8_t> floors;
+  std::vector<int>& cover = *cover_scratch;
+  std::vector<std::uint8_t>& floors = *floor_scratch;
+  cover.clear();
+  floors.clear();
   for (int y = 3; y < image.rows - 3; ++y) {
     std::uint8_t* out = m->ptr<std::uint8_t>(y);
     if (!FloorRow(cells, y, image.cols, &cover, &floors)) {
@@ -452,7 +457,7 @@ bool Fast9::Compute(const cv::Mat& image, const std::vector<Fast9Cell>& cells,
                     const std::string& kernel) {
   const Builds* b = FindBuilds(kernel);
   if (b == nullptr || image.type() != CV_8UC1) return false;
-  MakeStrength(image, cells, *b, &strength_);
+  MakeStrength(image, cells, *b, &cover_, &floors_, &strength_);
   MakePeak(strength_, *b, &peak_);
   return true;
 }

@@ -83,6 +83,8 @@ class Fast9 {
 
  private:
   cv::Mat strength_, peak_;
+  std::vector<int> cover_;             // scratch: the cells that reach a row
+  std::vector<std::uint8_t> floors_;   // scratch: a row's floor per column
 };
 
 }  // namespace internal

@@ -99,6 +99,7 @@ class FastGridDetectorImpl final : public FastGridDetector {
     bool adapted = false;  // a frame has been detected since Reset / the size change
     cv::Mat brief_smoothed;  // BRIEF's smoothed image, its buffer kept between frames
     Fast9 fast9;             // the image's FAST-9 maps, their buffers kept between frames
+    std::vector<Fast9Cell> fast9_cells;  // the cells the maps are made for, kept likewise
   };
 
   int FastType() const {
@@ -216,19 +217,19 @@ class FastGridDetectorImpl final : public FastGridDetector {
     return cv::Rect(x0, y0, x1 - x0, y1 - y0);
   }
 
-  // The cells and the lowest threshold each is read at this frame: its own,
-  // or min_threshold where the first frame settles (its passes go down to it).
-  std::vector<Fast9Cell> Fast9Cells(int x_lo, int x_hi, int y_lo, int y_hi,
-                                    const std::vector<double>& thresholds, bool settle) const {
-    std::vector<Fast9Cell> cells;
+  // *cells = the cells and the lowest threshold each is read at this frame:
+  // its own, or min_threshold where the first frame settles (its passes go
+  // down to it).
+  void Fast9Cells(int x_lo, int x_hi, int y_lo, int y_hi, const std::vector<double>& thresholds,
+                  bool settle, std::vector<Fast9Cell>* cells) const {
+    cells->clear();
     for (int r = 0; r < options_.grid_rows; ++r) {
       for (int c = 0; c < options_.grid_cols; ++c) {
         const double t = thresholds[static_cast<std::size_t>(r * options_.grid_cols + c)];
-        cells.push_back({CellRect(x_lo, x_hi, y_lo, y_hi, r, c),
-                         settle ? options_.min_threshold : static_cast<int>(std::lround(t))});
+        cells->push_back({CellRect(x_lo, x_hi, y_lo, y_hi, r, c),
+                          settle ? options_.min_threshold : static_cast<int>(std::lround(t))});
       }
     }
-    return cells;
   }
 
   // Threshold adaptation toward the target (Johansson 2.4) from a cell's raw
@@ -279,7 +280,8 @@ class FastGridDetectorImpl final : public FastGridDetector {
     // corners as cv::FAST's, detector/fast9.h); other circles: cv::FAST.
     const Fast9* fast9 = nullptr;
     if (options_.fast_type == 16 && Fast9::Available() && image.type() == CV_8UC1) {
-      st.fast9.Compute(image, Fast9Cells(x_lo, x_hi, y_lo, y_hi, st.thresholds, settle));
+      Fast9Cells(x_lo, x_hi, y_lo, y_hi, st.thresholds, settle, &st.fast9_cells);
+      st.fast9.Compute(image, st.fast9_cells);
       fast9 = &st.fast9;
     }
     std::vector<Feature2D> all;

@@ -36,7 +36,6 @@
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 
-#include "tracker/bilinear.h"
 #include "tracker/normal_equations.h"
 #include "tracker/warp_residuals.h"
 #include "vo/correlation/nav_corimg.h"

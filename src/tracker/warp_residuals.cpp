@@ -350,27 +350,31 @@ __attribute__((target("avx512f,avx512vl"))) bool Avx512Rows(const WarpTrial& w, 
 #pragma GCC pop_options
 #endif
 
-std::vector<NamedKernel<RowsFn>> SupportedRows() {
+// The AVX-512 builds of both kernels, or null where this build or CPU has none.
 #if defined(VO_WARP_RESIDUALS_AVX512)
-  const RowsFn avx512 =
-      CpuHasAvx512f() && __builtin_cpu_supports("avx512vl") ? &Avx512Rows : nullptr;
+bool RunsAvx512() { return CpuHasAvx512f() && __builtin_cpu_supports("avx512vl"); }
+Fn Avx512Residuals() { return RunsAvx512() ? &Avx512 : nullptr; }
+RowsFn Avx512Jacobian() { return RunsAvx512() ? &Avx512Rows : nullptr; }
 #else
-  const RowsFn avx512 = nullptr;
+Fn Avx512Residuals() { return nullptr; }
+RowsFn Avx512Jacobian() { return nullptr; }
 #endif
-  return SupportedKernels<RowsFn>(avx512, nullptr, &PortableRows);
+
+std::vector<NamedKernel<RowsFn>> SupportedRows() {
+  return SupportedKernels<RowsFn>(Avx512Jacobian(), nullptr, &PortableRows);
 }
 
 std::vector<Kernel> Supported() {
-#if defined(VO_WARP_RESIDUALS_AVX512)
-  const Fn avx512 = CpuHasAvx512f() && __builtin_cpu_supports("avx512vl") ? &Avx512 : nullptr;
-#else
-  const Fn avx512 = nullptr;
-#endif
-  return SupportedKernels<Fn>(avx512, nullptr, &Portable);
+  return SupportedKernels<Fn>(Avx512Residuals(), nullptr, &Portable);
 }
 
 const Kernel& Chosen() {
   static const Kernel kernel = Supported().front();
+  return kernel;
+}
+
+const NamedKernel<RowsFn>& ChosenRows() {
+  static const NamedKernel<RowsFn> kernel = SupportedRows().front();
   return kernel;
 }
 
@@ -386,8 +390,7 @@ bool WarpResidualsWithKernel(const std::string& kernel, const WarpTrial& trial, 
 }
 
 bool WarpJacobian(const WarpTrial& trial, double* res, double* warped, double* rows) {
-  static const RowsFn fn = SupportedRows().front().fn;
-  return fn(trial, res, warped, rows);
+  return ChosenRows().fn(trial, res, warped, rows);
 }
 
 bool WarpJacobianWithKernel(const std::string& kernel, const WarpTrial& trial, double* res,
