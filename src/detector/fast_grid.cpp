@@ -5,6 +5,7 @@
 // ... and the total number of features approximately constant", 3.4.1 FAST with
 // non-maximal suppression), plus BRIEF (3.5.1) when descriptor == "brief".
 #include "vo/detector/fast_grid.h"
+#include "core/stable_order.h"
 #include "detector/blur_measure.h"
 #include "detector/fast9.h"
 
@@ -61,6 +62,20 @@ class RetainedIndex {
   std::unordered_map<long long, std::vector<Eigen::Vector2d>> buckets_;
 };
 
+// std::stable_sort of *f by score, largest first, through the order of the
+// negated scores (core/stable_order.h: the same permutation, without moving
+// the 72-byte features in a merge sort); the scratch vectors are the caller's.
+void SortByScoreDescending(std::vector<Feature2D>* f, std::vector<double>* keys,
+                           std::vector<int>* order, std::vector<Feature2D>* sorted) {
+  keys->resize(f->size());
+  for (std::size_t i = 0; i < f->size(); ++i) (*keys)[i] = -(*f)[i].score;
+  StableOrder(*keys, order);
+  sorted->clear();
+  sorted->reserve(f->size());
+  for (const int i : *order) sorted->push_back((*f)[static_cast<std::size_t>(i)]);
+  f->swap(*sorted);
+}
+
 class FastGridDetectorImpl final : public FastGridDetector {
  public:
   FastGridDetectorImpl(const FastGridOptions& o, std::unique_ptr<BriefExtractor> brief)
@@ -100,6 +115,9 @@ class FastGridDetectorImpl final : public FastGridDetector {
     cv::Mat brief_smoothed;  // BRIEF's smoothed image, its buffer kept between frames
     Fast9 fast9;             // the image's FAST-9 maps, their buffers kept between frames
     std::vector<Fast9Cell> fast9_cells;  // the cells the maps are made for, kept likewise
+    std::vector<double> sort_keys;       // SortByScoreDescending's scratch
+    std::vector<int> sort_order;
+    std::vector<Feature2D> sorted;
   };
 
   int FastType() const {
@@ -304,8 +322,7 @@ class FastGridDetectorImpl final : public FastGridDetector {
         }
         st.counts[cell] = static_cast<int>(cell_feats.size());
 
-        std::stable_sort(cell_feats.begin(), cell_feats.end(),
-                         [](const Feature2D& a, const Feature2D& b) { return a.score > b.score; });
+        SortByScoreDescending(&cell_feats, &st.sort_keys, &st.sort_order, &st.sorted);
         // Retained features use up the cell's quota (Doc 6.5 p.9: detect only
         // where tracks are missing).
         const int quota =
@@ -320,8 +337,7 @@ class FastGridDetectorImpl final : public FastGridDetector {
         }
       }
     }
-    std::stable_sort(all.begin(), all.end(),
-                     [](const Feature2D& a, const Feature2D& b) { return a.score > b.score; });
+    SortByScoreDescending(&all, &st.sort_keys, &st.sort_order, &st.sorted);
     if (static_cast<int>(all.size()) > options_.max_features) all.resize(options_.max_features);
     out->features = std::move(all);
     if (brief_) {

@@ -12,8 +12,10 @@
 #include <limits>
 #include <numeric>
 
+#include "core/stable_order.h"
 #include "correlation/lucas_kanade.h"
 #include "correlation/patch_refine.h"
+#include "stereo_matcher/box_candidates.h"
 #include "vo/descriptor/brief.h"
 #include "vo/geometry/triangulation.h"
 
@@ -50,13 +52,19 @@ struct RowIndex {
   std::vector<int> bucket_index;  // column, row and descriptor row
   std::vector<double> bucket_u, bucket_v;
   std::vector<const std::uint8_t*> bucket_row;
+  bool all_finite = true;  // every feature's column and row finite
   explicit RowIndex(const FeatureSet& set) {
     const std::vector<Feature2D>& f = set.features;
-    std::vector<int> order(f.size());
-    std::iota(order.begin(), order.end(), 0);
-    std::stable_sort(order.begin(), order.end(),
-                     [&](int a, int b) { return f[a].uv.y() < f[b].uv.y(); });
+    std::vector<double> rows_of(f.size());
+    for (std::size_t i = 0; i < f.size(); ++i) {
+      rows_of[i] = f[i].uv.y();
+      all_finite = all_finite && f[i].uv.allFinite();
+    }
+    std::vector<int> order;
+    StableOrder(rows_of, &order);  // std::stable_sort's order by row (core/stable_order.h)
     std::vector<double> u, v;
+    u.reserve(f.size());
+    v.reserve(f.size());
     for (int i : order) {
       u.push_back(f[i].uv.x());
       v.push_back(f[i].uv.y());
@@ -71,9 +79,21 @@ struct RowIndex {
     }
     bucket_rank.resize(static_cast<std::size_t>(n));
     std::iota(bucket_rank.begin(), bucket_rank.end(), 0);
-    std::stable_sort(bucket_rank.begin(), bucket_rank.end(), [&](int a, int b) {
-      return bucket[a] != bucket[b] ? bucket[a] < bucket[b] : u[a] < u[b];
-    });
+    if (all_finite) {
+      // Rows sorted and finite: the buckets are non-decreasing in k, so the
+      // stable sort by (bucket, column) below is a stable sort by column of
+      // each bucket's run.
+      for (int k0 = 0; k0 < n;) {
+        int k1 = k0 + 1;
+        while (k1 < n && bucket[k1] == bucket[k0]) ++k1;
+        StableSortIndicesByKey(u.data(), bucket_rank.data() + k0, bucket_rank.data() + k1);
+        k0 = k1;
+      }
+    } else {
+      std::stable_sort(bucket_rank.begin(), bucket_rank.end(), [&](int a, int b) {
+        return bucket[a] != bucket[b] ? bucket[a] < bucket[b] : u[a] < u[b];
+      });
+    }
     bucket_start.assign(static_cast<std::size_t>(nb) + 1, 0);
     for (int k = 0; k < n; ++k) ++bucket_start[bucket[k] + 1];
     for (int b = 0; b < nb; ++b) bucket_start[b + 1] += bucket_start[b];
@@ -91,24 +111,15 @@ struct RowIndex {
     if (!(q > -1.0)) return -1;
     return q < 1e9 ? static_cast<int>(q) : 1000000000;
   }
-  // Calls visit(position) for every feature with row in [y_lo, y_hi] and
-  // column in [u_lo, u_hi] (and some just outside: the caller tests the box).
-  template <class Visit>
-  void ForEachIn(double y_lo, double y_hi, double u_lo, double u_hi, Visit&& visit) const {
-    if (bucket_u.empty()) return;
+  // The bands and their features for CollectBoxCandidates.
+  BandedFeatures Banded() const {
+    return {bucket_u.data(), bucket_v.data(), bucket_row.data(), bucket_start.data(), all_finite};
+  }
+  // The bands [*b0, *b1] holding rows [y_lo, y_hi] (empty: *b1 < *b0).
+  void Bands(double y_lo, double y_hi, int* b0, int* b1) const {
     const int nb = static_cast<int>(bucket_start.size()) - 1;
-    const int b0 = std::max(0, Bucket(y_lo)), b1 = std::min(nb - 1, Bucket(y_hi));
-    const double* bu = bucket_u.data();
-    for (int b = b0; b <= b1; ++b) {
-      const int first = bucket_start[b], last = bucket_start[b + 1];
-      // The band's first column >= u_lo, as std::lower_bound finds it, by
-      // counting the smaller ones (a band is short: ~10 features; a
-      // vectorised count has none of the binary search's unpredictable
-      // branches, which were a quarter of the matcher's time; session 19).
-      int k = first;
-      for (int j = first; j < last; ++j) k += bu[j] < u_lo ? 1 : 0;
-      for (; k < last && bu[k] <= u_hi; ++k) visit(k);
-    }
+    *b0 = std::max(0, Bucket(y_lo));
+    *b1 = bucket_u.empty() ? -1 : std::min(nb - 1, Bucket(y_hi));
   }
 };
 
@@ -233,9 +244,7 @@ class BriefStereoMatcherImpl final : public BriefStereoMatcher {
   // feature and the candidates right ones (d = x - u), else d = u - x.
   Best BestIn(const Context& ctx, const RowIndex& rows, double x, double y,
               const std::uint8_t* desc, bool left_side, Chunk* part) const {
-    // Candidates are written unconditionally and counted when inside the box
-    // (no branch on the box test: its outcome is not predictable); a box
-    // visits each position once, so at most rows.size() of them.
+    // A box holds each position at most once, so at most rows.size() of them.
     const std::size_t cap = rows.bucket_u.size();
     if (part->cand_pos.size() < cap) {
       part->cand_pos.resize(cap);
@@ -244,18 +253,18 @@ class BriefStereoMatcherImpl final : public BriefStereoMatcher {
     }
     int* pos = part->cand_pos.data();
     const std::uint8_t** cand = part->cand_rows.data();
-    int n = 0;
-    // Column range of the disparity window, widened by 1 px (tested exactly below).
-    const double u_lo = (left_side ? x - ctx.d_max : x + ctx.d_min) - 1.0;
-    const double u_hi = (left_side ? x - ctx.d_min : x + ctx.d_max) + 1.0;
-    rows.ForEachIn(y - options_.max_dy, y + options_.max_dy, u_lo, u_hi, [&](int k) {
-      const double d = left_side ? x - rows.bucket_u[k] : rows.bucket_u[k] - x;
-      const double dy = left_side ? y - rows.bucket_v[k] : rows.bucket_v[k] - y;
-      const bool in = (d >= ctx.d_min) & (d <= ctx.d_max) & (std::abs(dy) <= options_.max_dy);
-      pos[n] = k;
-      cand[n] = rows.bucket_row[k];
-      n += in ? 1 : 0;
-    });
+    BoxQuery q;
+    q.x = x;
+    q.y = y;
+    q.left_side = left_side;
+    q.d_min = ctx.d_min;
+    q.d_max = ctx.d_max;
+    q.max_dy = options_.max_dy;
+    rows.Bands(y - options_.max_dy, y + options_.max_dy, &q.b0, &q.b1);
+    // Column range of the disparity window, widened by 1 px (the box test decides).
+    q.u_lo = (left_side ? x - ctx.d_max : x + ctx.d_min) - 1.0;
+    q.u_hi = (left_side ? x - ctx.d_min : x + ctx.d_max) + 1.0;
+    const int n = CollectBoxCandidates(rows.Banded(), q, pos, cand);
     int* dist = part->dist.data();
     HammingDistances(desc, cand, n, dist);
     // Best::Offer over the candidates in any order gives the one of least

@@ -10,6 +10,7 @@
 #include <numeric>
 #include <vector>
 
+#include "core/stable_order.h"
 #include "correlation/lucas_kanade.h"
 #include "correlation/patch_refine.h"
 #include "vo/descriptor/brief.h"
@@ -59,9 +60,9 @@ struct CurrentByRow {
   std::vector<const std::uint8_t*> left_rows, right_rows;
   CurrentByRow(const FrameState& curr, bool with_right) : order(curr.stereo.size()) {
     const std::vector<StereoFeature>& s = curr.stereo;
-    std::iota(order.begin(), order.end(), 0);
-    std::stable_sort(order.begin(), order.end(),
-                     [&](int a, int b) { return s[a].left.uv.y() < s[b].left.uv.y(); });
+    std::vector<double> rows_of(s.size());
+    for (std::size_t j = 0; j < s.size(); ++j) rows_of[j] = s[j].left.uv.y();
+    StableOrder(rows_of, &order);  // std::stable_sort's order by row (core/stable_order.h)
     for (int j : order) {
       lu.push_back(s[j].left.uv.x());
       lv.push_back(s[j].left.uv.y());

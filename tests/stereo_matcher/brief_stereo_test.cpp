@@ -1,4 +1,4 @@
-// vo-test-libs: vo_core vo_stereo_matcher_brief_stereo vo_geometry_triangulation vo_detector_fast_grid vo_detector_fast9 vo_detector_blur_measure vo_detector_brief vo_detector_gaussian_u8 vo_correlation
+// vo-test-libs: vo_core vo_stereo_matcher_brief_stereo vo_stereo_matcher_box_candidates vo_geometry_triangulation vo_detector_fast_grid vo_detector_fast9 vo_detector_blur_measure vo_detector_brief vo_detector_gaussian_u8 vo_correlation
 // Copyright (c) 2026 The vo authors. BSD-3-Clause.
 #include "vo/stereo_matcher/brief_stereo.h"
 
