@@ -216,6 +216,25 @@ bool MlSolverImpl::Refine3d(const motion3d::PointPairs& pairs, Eigen::Matrix3d* 
   return true;
 }
 
+// A cost already computed at the current parameters (the Gauss-Newton loops
+// below), or none.
+class KnownCost {
+ public:
+  template <class F>
+  double Or(F&& compute) const {
+    return known_ ? value_ : compute();
+  }
+  void Set(double c) {
+    value_ = c;
+    known_ = true;
+  }
+  void Forget() { known_ = false; }
+
+ private:
+  double value_ = 0.0;
+  bool known_ = false;
+};
+
 // Two-frame bundle adjustment in pixels, the points eliminated by Schur
 // complement (see ml.h). Parameters: (dtheta, dT) of T_curr_prev as in the 3-D
 // residual, and dX_i of every point in the previous frame.
@@ -517,9 +536,12 @@ bool MlSolverImpl::RefineReprojection(const MotionProblem& problem,
   std::vector<Eigen::Matrix3d> Hxx_inv;
   std::vector<Eigen::Vector3d> gx;
   std::vector<Eigen::Vector3d> X1(X.size());
+  // The cost at (R, T, X) once known: an accepted step's c1 is the next
+  // iteration's c0 (the same function of the same values, so the same bits).
+  KnownCost known;
   for (int it = 1; it <= options_.max_iterations; ++it) {
     *iterations = it;
-    const double c0 = CostReproj(task_runner(), cam, pts, *R, *T, X);
+    const double c0 = known.Or([&] { return CostReproj(task_runner(), cam, pts, *R, *T, X); });
     if (!std::isfinite(c0)) {
       *reason = "point behind the camera at the initial motion";
       return false;
@@ -553,6 +575,7 @@ bool MlSolverImpl::RefineReprojection(const MotionProblem& problem,
       if (RetryWithoutEscapedPoints<6>(cam, d, *R, *T, it < options_.max_iterations,
                                         options_.min_points, &pts, &X, &X1, Hmx, Hxx_inv, gx,
                                         dropped)) {
+        known.Forget();  // fewer points
         continue;
       }
       std::ostringstream os;
@@ -566,6 +589,7 @@ bool MlSolverImpl::RefineReprojection(const MotionProblem& problem,
     *R = R1;
     *T = T1;
     X.swap(X1);
+    known.Set(c1);
     if (step < options_.convergence_threshold) break;
     if (it == options_.max_iterations) {
       std::ostringstream os;
@@ -578,7 +602,7 @@ bool MlSolverImpl::RefineReprojection(const MotionProblem& problem,
   ReprojNormal(task_runner(), cam, pts, *R, *T, X, H_motion, &b, &Hmx, &Hxx_inv, &gx,
                robust != nullptr ? &meat : nullptr);
   if (robust != nullptr) robust->valid = SandwichCovariance<6>(*H_motion, meat, &robust->covariance);
-  *cost = CostReproj(task_runner(), cam, pts, *R, *T, X);
+  *cost = known.Or([&] { return CostReproj(task_runner(), cam, pts, *R, *T, X); });
   return H_motion->allFinite() && std::isfinite(*cost);
 }
 
@@ -660,9 +684,10 @@ bool MlSolverImpl::RefineReprojectionOffset(const MotionProblem& problem,
   std::vector<Eigen::Matrix3d> Hxx_inv;
   std::vector<Eigen::Vector3d> gx;
   std::vector<Eigen::Vector3d> X1(X.size());
+  KnownCost known;  // total() at (R, T, X, delta), as in RefineReprojection
   for (int it = 1; it <= options_.max_iterations; ++it) {
     *iterations = it;
-    const double c0 = total(*R, *T, X, *delta);
+    const double c0 = known.Or([&] { return total(*R, *T, X, *delta); });
     if (!std::isfinite(c0)) {
       *reason = "point behind the camera at the initial motion";
       return false;
@@ -700,6 +725,7 @@ bool MlSolverImpl::RefineReprojectionOffset(const MotionProblem& problem,
       if (RetryWithoutEscapedPoints<7>(cam, d, *R, *T, it < options_.max_iterations,
                                         options_.min_points, &pts, &X, &X1, Hmx, Hxx_inv, gx,
                                         dropped)) {
+        known.Forget();  // fewer points
         continue;
       }
       std::ostringstream os;
@@ -715,6 +741,7 @@ bool MlSolverImpl::RefineReprojectionOffset(const MotionProblem& problem,
     *T = T1;
     *delta = delta1;
     X.swap(X1);
+    known.Set(c1);
     if (step < options_.convergence_threshold) break;
     if (it == options_.max_iterations) {
       std::ostringstream os;
