@@ -142,15 +142,50 @@ __attribute__((target("avx2"))) void BlurRowAvx2(const std::uint8_t* const* rows
 // operands: GCC PR105593); the code here initialises everything it uses.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+// 32 bytes at p as 16-bit values.
+__attribute__((target("avx512f,avx512bw"), always_inline)) inline __m512i Widen32(
+    const std::uint8_t* p) {
+  return _mm512_cvtepu8_epi16(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(p)));
+}
+
+// VerticalPass with every value's top bit flipped (c' = c ^ 0x8000, the
+// signed form the horizontal pass below takes), the interior 32 pixels at a
+// time: the same 16-bit sums (they wrap as VerticalPass's casts do, and the
+// true sum <= 255 * 256 fits), each pixel's rows read once instead of once
+// per tap pair (session 21).
+__attribute__((target("avx512f,avx512bw"))) void VerticalPassSignedAvx512(
+    const std::uint8_t* const* rows, const std::uint16_t* taps, int r, int w,
+    std::uint16_t* col) {
+  std::uint16_t* c = col + r;
+  const __m512i flip = _mm512_set1_epi16(static_cast<short>(0x8000));
+  const __m512i mid = _mm512_set1_epi16(static_cast<short>(taps[r]));
+  int x = 0;
+  for (; x + 32 <= w; x += 32) {
+    __m512i s = _mm512_mullo_epi16(Widen32(rows[r] + x), mid);
+    for (int j = 0; j < r; ++j) {
+      const __m512i pair = _mm512_add_epi16(Widen32(rows[j] + x), Widen32(rows[2 * r - j] + x));
+      s = _mm512_add_epi16(s, _mm512_mullo_epi16(pair, _mm512_set1_epi16(static_cast<short>(taps[j]))));
+    }
+    _mm512_storeu_si512(c + x, _mm512_xor_si512(s, flip));
+  }
+  for (; x < w; ++x) {  // the tail, VerticalPass's sum in scalar
+    std::uint32_t v = static_cast<std::uint32_t>(taps[r]) * rows[r][x];
+    for (int j = 0; j < r; ++j) v += static_cast<std::uint32_t>(taps[j]) * (rows[j][x] + rows[2 * r - j][x]);
+    c[x] = static_cast<std::uint16_t>(v ^ 0x8000u);
+  }
+  for (int i = 1; i <= r; ++i) {
+    c[-i] = c[Reflect101(-i, w)];
+    c[w - 1 + i] = c[Reflect101(w - 1 + i, w)];
+  }
+}
+
 __attribute__((target("avx512f,avx512bw"))) void BlurRowAvx512(const std::uint8_t* const* rows,
                                                                 const std::uint16_t* taps, int r,
                                                                 int w, std::uint16_t* col,
                                                                 std::uint32_t* acc,
                                                                 std::uint8_t* out) {
   (void)acc;
-  VerticalPass(rows, taps, r, w, col);
-  const int n = w + 2 * r;
-  for (int x = 0; x < n; ++x) col[x] = static_cast<std::uint16_t>(col[x] ^ 0x8000u);
+  VerticalPassSignedAvx512(rows, taps, r, w, col);
   __m512i pair[32];
   for (int q = 0; q <= r; ++q) {
     const std::uint32_t lo = taps[2 * q];
