@@ -53,16 +53,12 @@ detector:
   # 0.172/0.212/0.277; kitti-06 0.654 -> 0.645 %; 5.02 -> 5.81 ms per frame
   # (pipeline_benchmark). 40: nuisance 0.524/0.550/0.390, kitti-06 0.616 %, but
   # 6.66 ms (+33 %). Chosen on town_nuisance; the rest are checks.
-  # target_per_cell 28 with coarse_target_per_cell 32 (issue 17, session 20):
-  # 32 where corners come from level 1 (blurred: town_nuisance, byte for byte
-  # the same t_err and wrong successes), 28 on sharp images: kitti-06 0.645 ->
-  # 0.639 %, 4.2 -> ~3.9 ms per frame; town 0.171/0.031/0.054 ->
-  # 0.119/0.029/0.083, highway 0.270/0.130/0.190 -> 0.270/0.141/0.221, rover
-  # 0.083/0.182/0.095 -> 0.072/0.154/0.081, handheld 0.172/0.212/0.281 ->
-  # 0.171/0.295/0.194; one more wrong success (town seed 1 frame 148, at the
-  # stop, 10.2 % of the 5 cm floor). 28 everywhere: town_nuisance seed 1
-  # 0.637 -> 2.56 % with 3 failed frames. docs/results.md "Session 20".
-  options: { grid_rows: 4, grid_cols: 8, target_per_cell: 28, coarse_target_per_cell: 32, descriptor: brief, detect_level: -1, settle_first_frame: true }
+  # Session 20 had 28 on sharp images (coarse_target_per_cell 32) for issue
+  # 17's 4 ms; it cost one more wrong success on seeds 1-3 and one more on
+  # seeds 4-6 (town s1 frame 148, highway s5 frame 1), so session 21 went back
+  # to 32 once the frame fit in 4 ms with it (3.7 ms; docs/results.md
+  # "Session 21").
+  options: { grid_rows: 4, grid_cols: 8, target_per_cell: 32, descriptor: brief, detect_level: -1, settle_first_frame: true }
 stereo_matcher:
   name: brief_stereo
   # subpixel auto (not in the thesis; issue 12): only when the corners come from
