@@ -150,6 +150,10 @@ motion_solvers:
   # beyond 5 sigma 0.33 -> 0.00 % (town 5 DN).
   # Chosen on best, seed 1 (2.5 ~ the floor-off NEES / 6); seed 2 and
   # johansson are checks (docs/results.md "Session 16").
+  # residual_factor_floor stays 1 here (session 21): 0.8, which johansson
+  # takes, put 5 of 9 runs of the NEES matrix in the band on seed 1 (2 before)
+  # and 3 on seed 2 (1), but made town seed 3 frame 147 (the stop's settling
+  # pitch, 5.2 mm off) a confident wrong success (Mahalanobis 39 -> 48).
   # convergence_threshold 1e-4 (issue 17, session 19; default 1e-7): the
   # Gauss-Newton steps shrink ~10x per iteration (kitti-06: 1e-3, 2e-4, 1e-5,
   # 1e-6, 1e-8), so the fit ends one or two iterations earlier with the

@@ -136,6 +136,18 @@ motion_solvers:
   # battery (30 runs per preset, docs/results.md "Session 19"): t_err within
   # -0.017 / +0.014 points, mean change +0.001 (best) / -0.0003 (johansson),
   # wrong successes unchanged, two failed frames (town_nuisance seed 2) fewer.
-  - { name: ml, options: { convergence_threshold: 1.0e-4, residual: reprojection, estimate_disparity_offset: true, disparity_offset_sigma: 0.3, covariance_scaling: residual, residual_factor_gain: 2.5 } }
+  # residual_factor_floor 0.8 (issue 16, session 21; covariance only, every
+  # trajectory byte-identical): the reported factor is max(0.8, 2.5 * cost /
+  # redundancy), so the clean frames that fit well no longer report the
+  # input covariances whole. Mean motion NEES (scripts/nees_matrix.sh, drive /
+  # town / rover at 0 / 2 / 5 DN), seed 1: 4.74 / 4.95 / 4.81, 5.25 / 6.11 /
+  # 5.56, 4.84 / 5.53 / 5.60 -> 5.34 / 4.95 / 4.81, 6.23 / 6.19 / 5.60, 6.00 /
+  # 6.03 / 5.66 (in the band [5.61, 6.40]: 1 -> 5 of 9); seed 2 (not tuned on):
+  # 4.54 / 4.83 / 4.81, 4.97 / 5.34 / 4.84, 4.66 / 5.56 / 5.70 -> 5.10 / 4.83 /
+  # 4.81, 5.89 / 5.40 / 4.86, 5.81 / 6.15 / 5.76 (1 -> 4); beyond 5 sigma at
+  # most 0.33 % (one frame). 0.7 put 6 of 9 in the band on seed 1; best keeps
+  # 1 (its town seed 3 frame 147 would become a confident wrong success,
+  # docs/results.md "Session 21").
+  - { name: ml, options: { convergence_threshold: 1.0e-4, residual: reprojection, estimate_disparity_offset: true, disparity_offset_sigma: 0.3, covariance_scaling: residual, residual_factor_gain: 2.5, residual_factor_floor: 0.8 } }
 # Frame-to-frame odometry as in the seeds: no back end (issue 13 refiner).
 refiner: none

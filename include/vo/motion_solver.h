@@ -21,8 +21,9 @@ struct MotionEstimate {
   bool covariance_valid = false;  ///< false: covariance unknown
   /// covariance / covariance_calibration is the covariance the fit's own
   /// statistics give (what a residual test may subtract as the fit's share of
-  /// a residual, e.g. residual_rigidity); > 1 when the solver inflated its
-  /// reported covariance by a calibration gain (ml residual_factor_gain).
+  /// a residual, e.g. residual_rigidity); not 1 when the solver scaled its
+  /// reported covariance by a calibration (ml residual_factor_gain and
+  /// residual_factor_floor); > 0.
   double covariance_calibration = 1.0;
   int iterations = 0;
   double cost = 0.0;  ///< final objective (implementation defined)

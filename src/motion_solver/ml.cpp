@@ -850,17 +850,19 @@ Status MlSolverImpl::DoSolve(const MotionProblem& problem, MotionEstimate* out) 
   if (options_.covariance_scaling != "none") {
     // A posteriori variance factor (not in the seeds): cost / redundancy, the
     // redundancy being 3 per point - 6 ("3d") or 8 - 3 per point - 6 (7 with
-    // the disparity offset) ("reprojection", points eliminated). Never below
-    // 1: the input covariances are a floor. The reported covariance takes it
-    // times residual_factor_gain (header); covariance_calibration keeps the
-    // ratio, so the fit's own covariance can be recovered.
+    // the disparity offset) ("reprojection", points eliminated). The fit's
+    // own factor is never below 1: the input covariances are its floor. The
+    // reported covariance takes it times residual_factor_gain, floored at
+    // residual_factor_floor (header); covariance_calibration keeps the ratio,
+    // so the fit's own covariance can be recovered.
     const int n = out->num_inliers;
     const int redundancy = options_.residual == "3d"
                                ? 3 * n - 6
                                : 5 * n - (options_.estimate_disparity_offset ? 7 : 6);
     if (redundancy > 0 && std::isfinite(cost)) {
       const double fit = std::max(1.0, cost / redundancy);
-      const double reported = std::max(1.0, options_.residual_factor_gain * cost / redundancy);
+      const double reported = std::max(options_.residual_factor_floor,
+                                       options_.residual_factor_gain * cost / redundancy);
       cov *= fit;
       calibration = reported / fit;
     }

@@ -39,7 +39,7 @@ Status ResidualRigidityRejector::DoReject(const RejectionInput& input,
   const Eigen::Matrix3d R = T_curr_prev.linear();
   const bool subtract = options_.subtract_motion && motion.covariance_valid &&
                         motion.covariance.allFinite() &&
-                        motion.covariance_calibration >= 1.0 &&
+                        motion.covariance_calibration > 0.0 &&
                         std::isfinite(motion.covariance_calibration);
   // The fit's own covariance: a calibration gain on the reported one is not
   // part of the residuals' statistics (MotionEstimate::covariance_calibration).

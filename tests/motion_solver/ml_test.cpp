@@ -270,6 +270,48 @@ TEST(Ml, ResidualFactorGainScalesOnlyTheReportedCovariance) {
   }
 }
 
+// residual_factor_floor (session 21): with overstated inputs (0.25 px noise
+// claimed as 0.5 px, a posteriori factor c ~ 0.25) the reported factor is
+// max(floor, g c) instead of max(1, g c): below 1, the motion unchanged, and
+// residual_rigidity's share of the fit (covariance / calibration) the same.
+TEST(Ml, ResidualFactorFloorLowersOnlyTheReportedCovariance) {
+  const StereoCamera cam = testing::KittiLikeCamera();
+  MlOptions o1;
+  o1.residual = "reprojection";
+  o1.covariance_scaling = "residual";
+  o1.residual_factor_gain = 2.5;
+  MlOptions o2 = o1;
+  o2.residual_factor_floor = 0.4;
+  auto s1 = MakeMlSolver(o1);
+  auto s2 = MakeMlSolver(o2);
+  ASSERT_TRUE(s1.ok() && s2.ok());
+  MlOptions bad = o1;
+  bad.residual_factor_floor = 0.0;
+  EXPECT_FALSE(MakeMlSolver(bad).ok());
+  bad.residual_factor_floor = 1.5;
+  EXPECT_FALSE(MakeMlSolver(bad).ok());
+  std::mt19937 rng(11);
+  int lowered = 0;
+  for (int f = 0; f < 20; ++f) {
+    const Eigen::Isometry3d T = testing::RandomMotion(0.1, 1.5, &rng);
+    auto s = testing::MakePair(cam, T, testing::RandomPointsInView(cam, 100, 3, 30, &rng),
+                               NoiseModel{PixelNoise::kGaussian, 0.25}, &rng);
+    ClaimHalfPixel(0.25, &s);  // variance overstated 4x
+    const MotionEstimate a = SolveWith(**s1, s, cam);
+    const MotionEstimate b = SolveWith(**s2, s, cam);
+    ASSERT_TRUE(a.success && b.success);
+    EXPECT_TRUE(a.T_prev_curr.matrix() == b.T_prev_curr.matrix()) << "frame " << f;
+    EXPECT_GE(a.covariance_calibration, 1.0);
+    EXPECT_GE(b.covariance_calibration, 0.4 - 1e-12);
+    EXPECT_LE(b.covariance_calibration, a.covariance_calibration);
+    // The same fit covariance behind both reports.
+    EXPECT_LT((b.covariance / b.covariance_calibration - a.covariance / a.covariance_calibration).norm(),
+              1e-12 * a.covariance.norm());
+    lowered += b.covariance_calibration < 1.0;
+  }
+  EXPECT_GE(lowered, 15);  // 2.5 c ~ 0.6 < 1 in most frames
+}
+
 // estimate_disparity_offset: a constant offset delta of every measured right
 // column (measured disparity = true - delta, re-triangulated as a pipeline
 // would) is recovered over a sequence, and the motion is then unbiased; with

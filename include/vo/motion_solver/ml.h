@@ -92,12 +92,20 @@ struct MlOptions {
   /// mostly below 1 at 0-5 DN, so without a gain Sigma_M hardly grows with
   /// the noise.
   double residual_factor_gain = 1.0;  ///< [1, 10]
+  /// The reported factor's floor: max(residual_factor_floor,
+  /// residual_factor_gain * cost / redundancy) (issue 16, session 21; 1 =
+  /// the input covariances are the reported covariance's floor). Below 1 the
+  /// well-fitting frames of clean images report less than the input
+  /// covariances say; the fit's own covariance keeps the floor of 1, so the
+  /// trajectory does not depend on it either.
+  double residual_factor_floor = 1.0;  ///< (0, 1]
 
   template <class V>
   void ForEachField(V& v) {
     v("residual", residual);
     v("covariance_scaling", covariance_scaling);
     v("residual_factor_gain", residual_factor_gain);
+    v("residual_factor_floor", residual_factor_floor);
     v("max_iterations", max_iterations);
     v("convergence_threshold", convergence_threshold);
     v("translation_scale", translation_scale);
@@ -117,6 +125,8 @@ struct MlOptions {
                 "covariance_scaling", covariance_scaling);
     VO_VALIDATE(residual_factor_gain >= 1.0 && residual_factor_gain <= 10.0,
                 "residual_factor_gain", residual_factor_gain);
+    VO_VALIDATE(residual_factor_floor > 0.0 && residual_factor_floor <= 1.0,
+                "residual_factor_floor", residual_factor_floor);
     VO_VALIDATE(max_iterations >= 1, "max_iterations", max_iterations);
     VO_VALIDATE(convergence_threshold > 0.0, "convergence_threshold", convergence_threshold);
     VO_VALIDATE(translation_scale > 0.0, "translation_scale", translation_scale);
