@@ -57,6 +57,15 @@ int Reflect101(int p, int n) {
   return p;
 }
 
+// The column sums' borders: c[-r .. 0) and c[w .. w + r) reflected from
+// c[0 .. w) (BORDER_REFLECT_101).
+inline __attribute__((always_inline)) void ReflectBorders(int r, int w, std::uint16_t* c) {
+  for (int i = 1; i <= r; ++i) {
+    c[-i] = c[Reflect101(-i, w)];
+    c[w - 1 + i] = c[Reflect101(w - 1 + i, w)];
+  }
+}
+
 // The vertical sum of the 2r + 1 source rows into col[r .. r + w) (exact in
 // 16 bits: <= 255 * 256), its borders reflected into col[0 .. r) and
 // col[r + w .. w + 2r).
@@ -77,10 +86,7 @@ inline __attribute__((always_inline)) void VerticalPass(const std::uint8_t* cons
       c[x] = static_cast<std::uint16_t>(c[x] + t * static_cast<std::uint16_t>(a[x] + b[x]));
     }
   }
-  for (int i = 1; i <= r; ++i) {
-    c[-i] = c[Reflect101(-i, w)];
-    c[w - 1 + i] = c[Reflect101(w - 1 + i, w)];
-  }
+  ReflectBorders(r, w, c);
 }
 
 // The two passes over one output row: VerticalPass, then the horizontal sum
@@ -173,10 +179,7 @@ __attribute__((target("avx512f,avx512bw"))) void VerticalPassSignedAvx512(
     for (int j = 0; j < r; ++j) v += static_cast<std::uint32_t>(taps[j]) * (rows[j][x] + rows[2 * r - j][x]);
     c[x] = static_cast<std::uint16_t>(v ^ 0x8000u);
   }
-  for (int i = 1; i <= r; ++i) {
-    c[-i] = c[Reflect101(-i, w)];
-    c[w - 1 + i] = c[Reflect101(w - 1 + i, w)];
-  }
+  ReflectBorders(r, w, c);
 }
 
 __attribute__((target("avx512f,avx512bw"))) void BlurRowAvx512(const std::uint8_t* const* rows,

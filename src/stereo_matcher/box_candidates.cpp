@@ -22,6 +22,9 @@ inline bool InBox(const BandedFeatures& f, const BoxQuery& q, int k) {
 
 int CollectPortable(const BandedFeatures& f, const BoxQuery& q, int* pos,
                     const std::uint8_t** cand) {
+  // Column range of the disparity window, widened by 1 px (the box test decides).
+  const double u_lo = (q.left_side ? q.x - q.d_max : q.x + q.d_min) - 1.0;
+  const double u_hi = (q.left_side ? q.x - q.d_min : q.x + q.d_max) + 1.0;
   int n = 0;
   for (int b = q.b0; b <= q.b1; ++b) {
     const int first = f.start[b], last = f.start[b + 1];
@@ -30,10 +33,10 @@ int CollectPortable(const BandedFeatures& f, const BoxQuery& q, int* pos,
     // vectorised count has none of the binary search's unpredictable
     // branches, which were a quarter of the matcher's time; session 19).
     int k = first;
-    for (int j = first; j < last; ++j) k += f.u[j] < q.u_lo ? 1 : 0;
+    for (int j = first; j < last; ++j) k += f.u[j] < u_lo ? 1 : 0;
     // Written unconditionally, counted when inside (no branch on the box
     // test: its outcome is not predictable).
-    for (; k < last && f.u[k] <= q.u_hi; ++k) {
+    for (; k < last && f.u[k] <= u_hi; ++k) {
       pos[n] = k;
       cand[n] = f.rows[k];
       n += InBox(f, q, k) ? 1 : 0;
@@ -83,40 +86,34 @@ __attribute__((target("avx512f"))) int CollectAvx512(const BandedFeatures& f, co
 
 using CollectFn = int (*)(const BandedFeatures&, const BoxQuery&, int*, const std::uint8_t**);
 
-struct Kernel {
-  const char* name;
-  CollectFn fn;
-};
-
-std::vector<Kernel> Kernels() {
-  std::vector<Kernel> k;
+std::vector<NamedKernel<CollectFn>> Supported() {
 #if defined(__x86_64__) && defined(__GNUC__)
-  if (CpuHasAvx512f()) k.push_back({"avx512", &CollectAvx512});
+  return SupportedKernels<CollectFn>(&CollectAvx512, nullptr, &CollectPortable);
+#else
+  return SupportedKernels<CollectFn>(nullptr, nullptr, &CollectPortable);
 #endif
-  k.push_back({"portable", &CollectPortable});
-  return k;
+}
+
+// Features with a non-finite column or row take the portable walk (header).
+int Run(CollectFn fn, const BandedFeatures& f, const BoxQuery& q, int* pos,
+        const std::uint8_t** cand) {
+  return f.all_finite ? fn(f, q, pos, cand) : CollectPortable(f, q, pos, cand);
 }
 
 }  // namespace
 
 int CollectBoxCandidates(const BandedFeatures& f, const BoxQuery& q, int* pos,
                          const std::uint8_t** cand) {
-  static const CollectFn fn = Kernels().front().fn;
-  return f.all_finite ? fn(f, q, pos, cand) : CollectPortable(f, q, pos, cand);
+  static const CollectFn fn = Supported().front().fn;
+  return Run(fn, f, q, pos, cand);
 }
 
-std::vector<std::string> BoxCandidateKernels() {
-  std::vector<std::string> names;
-  for (const Kernel& k : Kernels()) names.emplace_back(k.name);
-  return names;
-}
+std::vector<std::string> BoxCandidateKernels() { return KernelNames(Supported()); }
 
 int CollectBoxCandidatesWithKernel(const std::string& kernel, const BandedFeatures& f,
                                    const BoxQuery& q, int* pos, const std::uint8_t** cand) {
-  for (const Kernel& k : Kernels()) {
-    if (kernel == k.name) return f.all_finite ? k.fn(f, q, pos, cand) : CollectPortable(f, q, pos, cand);
-  }
-  return -1;
+  const CollectFn fn = FindKernel(Supported(), kernel);
+  return fn == nullptr ? -1 : Run(fn, f, q, pos, cand);
 }
 
 }  // namespace internal

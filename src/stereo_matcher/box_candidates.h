@@ -4,10 +4,11 @@
 // [d_min, d_max]) over features kept in 4-px bands of rows, each band sorted
 // by column: the positions of the features inside one query's box, in band
 // order and within a band in column order. The portable build finds each
-// band's first column >= u_lo by counting and walks to u_hi; the AVX-512
+// band's first column that can pass (disparity range widened by 1 px) by
+// counting and walks to the last; the AVX-512
 // build (issue 17, session 21) tests every feature of the band with the same
 // comparisons, 8 at a time, and compress-stores the ones inside: the box test
-// decides alone (a feature outside [u_lo, u_hi] fails it), so both give the
+// decides alone (a feature outside that column range fails it), so both give the
 // same list for finite columns and rows.
 #pragma once
 
@@ -30,14 +31,12 @@ struct BandedFeatures {
 
 /// One query: the point (x, y) in the other image; left_side: (x, y) is in
 /// the left image (disparity x - u), else in the right (u - x). Bands
-/// [b0, b1] cover rows y +- max_dy; [u_lo, u_hi] contains every column whose
-/// disparity can pass.
+/// [b0, b1] cover rows y +- max_dy.
 struct BoxQuery {
   double x = 0.0, y = 0.0;
   bool left_side = true;
   double d_min = 0.0, d_max = 0.0, max_dy = 0.0;
   int b0 = 0, b1 = -1;
-  double u_lo = 0.0, u_hi = 0.0;
 };
 
 /// Writes the positions inside the box to pos[0 .. n) and their descriptor

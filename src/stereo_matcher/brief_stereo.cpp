@@ -261,9 +261,6 @@ class BriefStereoMatcherImpl final : public BriefStereoMatcher {
     q.d_max = ctx.d_max;
     q.max_dy = options_.max_dy;
     rows.Bands(y - options_.max_dy, y + options_.max_dy, &q.b0, &q.b1);
-    // Column range of the disparity window, widened by 1 px (the box test decides).
-    q.u_lo = (left_side ? x - ctx.d_max : x + ctx.d_min) - 1.0;
-    q.u_hi = (left_side ? x - ctx.d_min : x + ctx.d_max) + 1.0;
     const int n = CollectBoxCandidates(rows.Banded(), q, pos, cand);
     int* dist = part->dist.data();
     HammingDistances(desc, cand, n, dist);

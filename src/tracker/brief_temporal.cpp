@@ -58,7 +58,7 @@ struct CurrentByRow {
   std::vector<int> order;
   std::vector<double> lu, lv, ru, rv;
   std::vector<const std::uint8_t*> left_rows, right_rows;
-  CurrentByRow(const FrameState& curr, bool with_right) : order(curr.stereo.size()) {
+  CurrentByRow(const FrameState& curr, bool with_right) {
     const std::vector<StereoFeature>& s = curr.stereo;
     std::vector<double> rows_of(s.size());
     for (std::size_t j = 0; j < s.size(); ++j) rows_of[j] = s[j].left.uv.y();

@@ -67,8 +67,6 @@ BoxQuery MakeQuery(std::mt19937* rng, double width, double height, int nb) {
   q.max_dy = 15.0;
   q.b0 = std::max(0, static_cast<int>(std::floor((q.y - q.max_dy) / 4.0)));
   q.b1 = std::min(nb - 1, static_cast<int>(std::floor((q.y + q.max_dy) / 4.0)));
-  q.u_lo = (q.left_side ? q.x - q.d_max : q.x + q.d_min) - 1.0;
-  q.u_hi = (q.left_side ? q.x - q.d_min : q.x + q.d_max) + 1.0;
   return q;
 }
 
