@@ -79,7 +79,21 @@ stereo_matcher:
   # pair's DLT rows solved with w = 1, the same point as the thesis' SVD
   # (relative difference <= 4e-11 on rectified pairs), brief_stereo 3.07 ->
   # 2.26 ms per kitti-06 frame; kitti-06 t_err equal to 9 digits.
-  options: { max_dy: 15, min_depth: 1.0, max_depth: 100.0, epipolar_threshold: 2.0, subpixel: auto, triangulation: inhomogeneous }
+  # subpixel_window / refine_window 19 (session 22, issue 12; default 15, both
+  # together: one at a time was tried in session 17): the re-measuring patches,
+  # here and in the tracker, 19x19. Under 3 px blur a 15x15 patch holds too
+  # little gradient for its 4 DN noise. town_nuisance wrong successes /
+  # mean t_err: seeds 1-3 10 -> 6 (t_err 0.421 -> 0.346 %), seeds 4-9
+  # 13 -> 8 (0.392 -> 0.285 %), seeds 10-15 (not tuned on) 24 -> 17, confident
+  # 1 -> 0 (0.394 -> 0.339 %). Tried 17 / 21 / 23 / 27 on seeds 1-3 (21: 2,
+  # 23: 7, 27: 5 wrong) and 17 / 21 on seeds 1-9 (21 wrong, 10 with one 0.84
+  # deg confident one). The tracker's window is also sharp slow frames'
+  # Lucas-Kanade: town seed 3 frame 147 (wrong since session 15) passes, town
+  # seeds 4-6 and highway within 0.001 points, rover 0.090/0.133/0.122/0.060/
+  # 0.104/0.071 -> 0.094/0.152/0.129/0.061/0.115/0.081 % (seeds 1-6, worse),
+  # handheld 0.169/0.255/0.330/0.487/0.829/0.208 -> 0.161/0.257/0.334/0.489/
+  # 0.899/0.206 %; kitti-06 byte-identical (never blurred, never that slow).
+  options: { max_dy: 15, min_depth: 1.0, max_depth: 100.0, epipolar_threshold: 2.0, subpixel: auto, subpixel_window: 19, triangulation: inhomogeneous }
 tracker:
   # Johansson 3.6 four-image BRIEF matching; box centred on the constant-velocity
   # prediction (use_prediction default); the box grows to 1 sigma of the
@@ -100,7 +114,7 @@ tracker:
   # 0.090/0.133/0.122, highway and kitti-06 byte-identical; wrong successes
   # town 0/0/2 -> 0/0/1, town_nuisance 3/4/6 -> 2/3/5 ("all", every refined
   # frame: town_nuisance seed 3 0.302 -> 0.549 %, not used).
-  options: { box_sigma_multiplier: 1.0, refine: auto, slow_refine: lk, refine_right: slow }
+  options: { box_sigma_multiplier: 1.0, refine: auto, slow_refine: lk, refine_right: slow, refine_window: 19 }
 outlier_rejectors:
   # Johansson 3.7.2 RANSAC-F over the four image pairs, then JPL rigidity test #1
   # (Doc 6.5 p.24) on the 3-D points (F cannot see mismatches along epipolar lines).
@@ -150,10 +164,20 @@ motion_solvers:
   # beyond 5 sigma 0.33 -> 0.00 % (town 5 DN).
   # Chosen on best, seed 1 (2.5 ~ the floor-off NEES / 6); seed 2 and
   # johansson are checks (docs/results.md "Session 16").
-  # residual_factor_floor stays 1 here (session 21): 0.8, which johansson
-  # takes, put 5 of 9 runs of the NEES matrix in the band on seed 1 (2 before)
-  # and 3 on seed 2 (1), but made town seed 3 frame 147 (the stop's settling
-  # pitch, 5.2 mm off) a confident wrong success (Mahalanobis 39 -> 48).
+  # residual_factor_floor 0.8 (session 22, as johansson since session 21):
+  # the reported factor max(0.8, 2.5 * cost / redundancy), trajectories
+  # byte-identical. Session 21 kept 1 because town seed 3 frame 147 (5.2 mm at
+  # the stop's settling pitch) became a confident wrong success; with the 19 px
+  # patches above it is no wrong success at all. scripts/nees_matrix.sh
+  # (300 frames, band [5.61, 6.40], drive / town / rover at 0 / 2 / 5 DN):
+  # seed 1 4.97/4.94/5.16, 5.18/6.50/5.75, 4.84/5.38/6.36 -> 5.59/4.95/5.16,
+  # 6.18/6.62/5.77, 6.03/5.93/6.44 (in band 2 -> 4); seed 2 (not tuned on)
+  # 4.51/4.92/4.98, 4.94/5.14/4.87, 4.51/5.08/6.31 -> 5.09/4.93/4.98,
+  # 5.88/5.21/4.88, 5.63/5.66/6.39 (1 -> 4); beyond 5 sigma <= 0.33 %. Battery
+  # seeds 1-3 and town_nuisance seeds 4-15: no confident wrong success (the
+  # largest Mahalanobis distance of a wrong one 42, limit 44). World NEES, 20
+  # drive seeds, frames 100/200/300: 0 DN 5.12/5.72/4.94, 2 DN 4.85/5.91/5.79
+  # (band 4.58-7.61).
   # convergence_threshold 1e-4 (issue 17, session 19; default 1e-7): the
   # Gauss-Newton steps shrink ~10x per iteration (kitti-06: 1e-3, 2e-4, 1e-5,
   # 1e-6, 1e-8), so the fit ends one or two iterations earlier with the
@@ -163,4 +187,4 @@ motion_solvers:
   # battery (30 runs per preset, docs/results.md "Session 19"): t_err within
   # -0.017 / +0.014 points, mean change +0.001 (best) / -0.0003 (johansson),
   # wrong successes unchanged, two failed frames (town_nuisance seed 2) fewer.
-  - { name: ml, options: { convergence_threshold: 1.0e-4, residual: reprojection, estimate_disparity_offset: true, disparity_offset_min_sigma: 0.01, covariance_scaling: residual, residual_factor_gain: 2.5 } }
+  - { name: ml, options: { convergence_threshold: 1.0e-4, residual: reprojection, estimate_disparity_offset: true, disparity_offset_min_sigma: 0.01, covariance_scaling: residual, residual_factor_gain: 2.5, residual_factor_floor: 0.8 } }

@@ -6,7 +6,10 @@
 // --gain-jitter 0.15 --supersample 2 --first 125 --last 140`. Piece frame 13
 // (scenario frame 138, a 132 mm step) ran away to 155 mm of lateral error
 // without pipeline.refit_guard; with best.yaml's guard it stays within 10 %
-// of its step.
+// of its step. Since session 22 best.yaml re-measures blurred matches with
+// 19 px patches, with which this frame no longer runs away (1.9 % off without
+// the guard); the test keeps session 18's 15 px patches, the conditions of
+// the runaway, and changes nothing else of the preset.
 // vo-test-cost: 20
 #include <algorithm>
 #include <cmath>
@@ -56,19 +59,27 @@ double Frame13Error(const std::string& config, const std::string& out) {
   return (me.translation() - mg.translation()).norm() / std::max(step, 0.05);
 }
 
+// Replaces the one occurrence of `key` in `yaml` by `value`.
+void ReplaceOnce(std::string* yaml, const std::string& key, const std::string& value) {
+  const auto at = yaml->find(key);
+  ASSERT_NE(at, std::string::npos) << "best.yaml no longer sets " << key;
+  yaml->replace(at, key.size(), value);
+}
+
 TEST(RefitGuard, KeepsTheRunawayFrameWithinTenPercentOfItsStep) {
-  const std::string best = std::string(VO_SOURCE_DIR) + "/configs/best.yaml";
   const std::string dir = ::testing::TempDir() + "/vo_refit_guard";
-  const double with_guard = Frame13Error(best, dir + "_on");
-  // The same preset with the guard off (the seeds' loop).
-  std::ifstream in(best);
+  std::ifstream in(std::string(VO_SOURCE_DIR) + "/configs/best.yaml");
   std::stringstream text;
   text << in.rdbuf();
   std::string yaml = text.str();
-  const std::string key = "refit_guard: 5";
-  const auto at = yaml.find(key);
-  ASSERT_NE(at, std::string::npos) << "best.yaml no longer sets " << key;
-  yaml.replace(at, key.size(), "refit_guard: 0");
+  // The runaway's patches (header).
+  ReplaceOnce(&yaml, "subpixel_window: 19", "subpixel_window: 15");
+  ReplaceOnce(&yaml, "refine_window: 19", "refine_window: 15");
+  const std::string on_config = dir + "_best_on.yaml";
+  std::ofstream(on_config) << yaml;
+  const double with_guard = Frame13Error(on_config, dir + "_on");
+  // The same with the guard off (the seeds' loop).
+  ReplaceOnce(&yaml, "refit_guard: 5", "refit_guard: 0");
   const std::string off_config = dir + "_best_off.yaml";
   std::ofstream(off_config) << yaml;
   const double without = Frame13Error(off_config, dir + "_off");

@@ -239,7 +239,8 @@ TEST(StationaryPoints, BeforeFitReportsTheStandingFramesOfAStop) {
 
 INSTANTIATE_TEST_SUITE_P(
     Issue12, ScenarioPiece,
-    ::testing::Values(Case{"best", "town", ""}, Case{"best", "town_nuisance", "FAST+BRIEF under 3 px blur: 1 wrong success at the corner, 23 % of its step (docs/results.md, issue 12; 3 and 1.2 deg before session 15's settle_first_frame, 4 before session 8)"},
+    ::testing::Values(Case{"best", "town", ""}, Case{"best", "town_nuisance", ""},  // 1 wrong success, 23 % of its step, before session 22's 19 px patches
+                      // (3 and 1.2 deg before session 15's settle_first_frame, 4 before session 8)
                       Case{"best", "highway", ""}, Case{"best", "rover", ""},
                       Case{"best", "handheld", ""}, Case{"jpl", "town", ""},
                       Case{"jpl", "town_nuisance", ""}, Case{"jpl", "highway", ""},
