@@ -79,7 +79,18 @@ tracker:
   # 0.079/0.167/0.125 -> 0.094/0.148/0.113, town_nuisance 0.624/0.489/0.680 ->
   # 0.645/0.468/0.669, highway and kitti-06 byte-identical; wrong successes
   # town_nuisance 9/9/5 -> 10/8/5, the rest unchanged).
-  options: { box_sigma_multiplier: 1.0, refine: auto, slow_refine: lk, refine_right: slow }
+  # refine_window 19 (session 22, issue 12; default 15): the temporal
+  # re-measuring patch 19x19, as in best.yaml, but here not the stereo one
+  # (brief_stereo subpixel_window 19 as well: seed 4 3.39 %, 6 confident wrong
+  # successes in seeds 1-9; both at 19: corner frames of 0.4-0.75 deg).
+  # town_nuisance wrong successes (confident) / mean t_err: seeds 1-9 39 (2)
+  # -> 27 (2), 0.446 -> 0.333 %; seeds 10-15 (not tuned on) 38 (3) -> 32 (3),
+  # 0.412 -> 0.305 %, two single failed frames (seeds 10, 13). The window is
+  # also sharp slow frames' Lucas-Kanade: town seed 3 frame 147 passes (town
+  # wrong successes 0/0/1 -> 0/0/0), rover 0.083/0.182/0.095 ->
+  # 0.082/0.194/0.104 %, handheld 0.172/0.212/0.281 -> 0.184/0.236/0.275 %
+  # (seeds 1-3), highway and kitti-06 byte-identical.
+  options: { box_sigma_multiplier: 1.0, refine: auto, slow_refine: lk, refine_right: slow, refine_window: 19 }
 outlier_rejectors:
   - { name: ransac_f }
   # residual_rigidity after each fit (issue 12, session 10; not in the thesis;

@@ -245,7 +245,7 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{"best", "handheld", ""}, Case{"jpl", "town", ""},
                       Case{"jpl", "town_nuisance", ""}, Case{"jpl", "highway", ""},
                       Case{"jpl", "rover", ""}, Case{"jpl", "handheld", ""},
-                      Case{"johansson", "town", ""}, Case{"johansson", "town_nuisance", "FAST+BRIEF under 3 px blur: 1 wrong success, 10.1 % of its step, with session 17's 32 corners per cell (2 failed frames of 33 and no wrong success with 25; 2 and 1.2 deg before session 15's settle_first_frame, 3 before session 10; docs/results.md, issue 12)"},
+                      Case{"johansson", "town", ""}, Case{"johansson", "town_nuisance", ""},  // 1 wrong success (10.1 %) before session 22's 19 px temporal patch
                       Case{"johansson", "highway", ""}, Case{"johansson", "rover", ""},
                       Case{"johansson", "handheld", ""},  // open gap until session 10's pixel residual
                       Case{"best", "town_stop", ""},  // 6.0 mm on the braking frame before session 15's slow_refine
