@@ -15,13 +15,13 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
+#include "support/presets.h"
 #include "vo/app/run.h"
 #include "vo/io/trajectory.h"
 
@@ -59,27 +59,17 @@ double Frame13Error(const std::string& config, const std::string& out) {
   return (me.translation() - mg.translation()).norm() / std::max(step, 0.05);
 }
 
-// Replaces the one occurrence of `key` in `yaml` by `value`.
-void ReplaceOnce(std::string* yaml, const std::string& key, const std::string& value) {
-  const auto at = yaml->find(key);
-  ASSERT_NE(at, std::string::npos) << "best.yaml no longer sets " << key;
-  yaml->replace(at, key.size(), value);
-}
-
 TEST(RefitGuard, KeepsTheRunawayFrameWithinTenPercentOfItsStep) {
   const std::string dir = ::testing::TempDir() + "/vo_refit_guard";
-  std::ifstream in(std::string(VO_SOURCE_DIR) + "/configs/best.yaml");
-  std::stringstream text;
-  text << in.rdbuf();
-  std::string yaml = text.str();
+  std::string yaml = vo::testing::PresetText("best");
   // The runaway's patches (header).
-  ReplaceOnce(&yaml, "subpixel_window: 19", "subpixel_window: 15");
-  ReplaceOnce(&yaml, "refine_window: 19", "refine_window: 15");
+  ASSERT_TRUE(vo::testing::ReplaceFirst(&yaml, "subpixel_window: 19", "subpixel_window: 15"));
+  ASSERT_TRUE(vo::testing::ReplaceFirst(&yaml, "refine_window: 19", "refine_window: 15"));
   const std::string on_config = dir + "_best_on.yaml";
   std::ofstream(on_config) << yaml;
   const double with_guard = Frame13Error(on_config, dir + "_on");
   // The same with the guard off (the seeds' loop).
-  ReplaceOnce(&yaml, "refit_guard: 5", "refit_guard: 0");
+  ASSERT_TRUE(vo::testing::ReplaceFirst(&yaml, "refit_guard: 5", "refit_guard: 0"));
   const std::string off_config = dir + "_best_off.yaml";
   std::ofstream(off_config) << yaml;
   const double without = Frame13Error(off_config, dir + "_off");

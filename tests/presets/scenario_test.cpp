@@ -20,8 +20,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
-#include <sstream>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -199,17 +197,12 @@ TEST(StationaryPoints, BeforeFitReportsTheStandingFramesOfAStop) {
   ASSERT_TRUE(sc.ok()) << sc.status().ToString();
   int first = 0, last = 0;
   ASSERT_TRUE(FindStop(sc->T_world_cam, &first, &last));
-  std::ifstream in(std::string(VO_SOURCE_DIR) + "/configs/best.yaml");
-  std::stringstream text;
-  text << in.rdbuf();
-  std::string yaml = text.str();
+  std::string yaml = testing::PresetText("best");
   // Measured without the tracker's slow_refine (session 15), which re-measures
   // these frames by Lucas-Kanade: with it "fit" reports 3 standing frames
   // moving instead of 6, and "before_fit" 3 instead of 1 (the finer matches
   // make the F test see the common error that remains).
-  const std::size_t slow = yaml.find("slow_refine: lk");
-  ASSERT_NE(slow, std::string::npos);
-  yaml.replace(slow, 15, "slow_refine: none");
+  ASSERT_TRUE(testing::ReplaceFirst(&yaml, "slow_refine: lk", "slow_refine: none"));
   const std::size_t at = yaml.find("pipeline:\n");
   ASSERT_NE(at, std::string::npos);
   int moving_when_standing[2] = {0, 0};
@@ -239,8 +232,7 @@ TEST(StationaryPoints, BeforeFitReportsTheStandingFramesOfAStop) {
 
 INSTANTIATE_TEST_SUITE_P(
     Issue12, ScenarioPiece,
-    ::testing::Values(Case{"best", "town", ""}, Case{"best", "town_nuisance", ""},  // 1 wrong success, 23 % of its step, before session 22's 19 px patches
-                      // (3 and 1.2 deg before session 15's settle_first_frame, 4 before session 8)
+    ::testing::Values(Case{"best", "town", ""}, Case{"best", "town_nuisance", ""},  // 1 wrong success (23 %) before session 22's 19 px patches
                       Case{"best", "highway", ""}, Case{"best", "rover", ""},
                       Case{"best", "handheld", ""}, Case{"jpl", "town", ""},
                       Case{"jpl", "town_nuisance", ""}, Case{"jpl", "highway", ""},
