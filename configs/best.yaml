@@ -187,4 +187,15 @@ motion_solvers:
   # battery (30 runs per preset, docs/results.md "Session 19"): t_err within
   # -0.017 / +0.014 points, mean change +0.001 (best) / -0.0003 (johansson),
   # wrong successes unchanged, two failed frames (town_nuisance seed 2) fewer.
-  - { name: ml, options: { convergence_threshold: 1.0e-4, residual: reprojection, estimate_disparity_offset: true, disparity_offset_min_sigma: 0.01, covariance_scaling: residual, residual_factor_gain: 2.5, residual_factor_floor: 0.8 } }
+  # disparity_offset_deadband 0.1 (session 23, issues 12/13/16; not in the
+  # seeds): while |running offset estimate| < 0.1 px the frame's fit gets the
+  # no-offset prior (ml.h). On the synthetic worlds (no offset) the estimate
+  # settled at -0.025 px (sigma 0.012) on structure-dependent disparity
+  # errors and turned them into scale; KITTI's +0.35 px leaves the band on
+  # frame 1 (kitti-06 byte-identical). 0.1 from session 20's wander of the
+  # estimate on town (+-0.1 px), not tuned. 300-frame battery seeds 1-3, t_err %:
+  # town 0.129/0.058/0.081 -> 0.061/0.053/0.073, town_nuisance
+  # 0.401/0.312/0.325 -> 0.258/0.306/0.337, highway 0.209/0.119/0.193 ->
+  # 0.154/0.128/0.158, rover 0.094/0.152/0.129 -> 0.098/0.141/0.096, handheld
+  # 0.161/0.257/0.334 -> 0.158/0.222/0.208 (docs/results.md "Session 23").
+  - { name: ml, options: { convergence_threshold: 1.0e-4, residual: reprojection, estimate_disparity_offset: true, disparity_offset_min_sigma: 0.01, disparity_offset_deadband: 0.1, covariance_scaling: residual, residual_factor_gain: 2.5, residual_factor_floor: 0.8 } }

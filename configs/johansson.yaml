@@ -159,6 +159,12 @@ motion_solvers:
   # most 0.33 % (one frame). 0.7 put 6 of 9 in the band on seed 1; best keeps
   # 1 (its town seed 3 frame 147 would become a confident wrong success,
   # docs/results.md "Session 21").
-  - { name: ml, options: { convergence_threshold: 1.0e-4, residual: reprojection, estimate_disparity_offset: true, disparity_offset_sigma: 0.3, covariance_scaling: residual, residual_factor_gain: 2.5, residual_factor_floor: 0.8 } }
+  # disparity_offset_deadband 0.1 (session 23; as best.yaml, not tuned): the
+  # no-offset prior while |running offset estimate| < 0.1 px (ml.h); kitti-06
+  # byte-identical. Battery seeds 1-3, t_err %: town 0.173/0.031/0.054 ->
+  # 0.068/0.048/0.049, town_nuisance 0.267/0.376/0.245 -> 0.193/0.356/0.241,
+  # highway 0.270/0.130/0.190 -> 0.181/0.143/0.151, rover 0.082/0.194/0.104 ->
+  # 0.079/0.176/0.079, handheld 0.184/0.236/0.275 -> 0.177/0.213/0.214.
+  - { name: ml, options: { convergence_threshold: 1.0e-4, residual: reprojection, estimate_disparity_offset: true, disparity_offset_sigma: 0.3, disparity_offset_deadband: 0.1, covariance_scaling: residual, residual_factor_gain: 2.5, residual_factor_floor: 0.8 } }
 # Frame-to-frame odometry as in the seeds: no back end (issue 13 refiner).
 refiner: none

@@ -6,6 +6,17 @@
 // committed prior; its posterior is held as pending and becomes the prior when
 // a different frame's problem arrives (MotionProblem::frame_sequence), so the
 // refits of one frame never count it twice.
+//
+// Deadband (disparity_offset_deadband, issue 16 / 12, session 23; not in the
+// seeds): while the running estimate's magnitude is below it, a frame's fit is
+// given the no-offset hypothesis, N(0, running sigma^2), instead of
+// N(running estimate, running sigma^2); the frame's own evidence still
+// updates the running estimate (its posterior is moved back by what centring
+// the prior on 0 moved it), so a real offset leaves the band within a few
+// frames and is then applied as before. Reason: on images with no offset the
+// estimate settles on structure-dependent disparity errors of the matcher
+// (-0.025 px on synthetic town, sigma 0.012), which a constant offset cannot
+// model and which then bias the scale (docs/results.md "Session 23").
 #pragma once
 
 #include <algorithm>
@@ -17,10 +28,12 @@ namespace internal {
 
 class DisparityOffsetPrior {
  public:
-  /// Back to N(mean, sigma^2), nothing pending.
-  void Reset(double mean, double sigma) {
+  /// Back to N(mean, sigma^2), nothing pending; `deadband` (px, >= 0; 0 = off)
+  /// as in the file comment.
+  void Reset(double mean, double sigma, double deadband = 0.0) {
     mean_ = mean;
     info_ = 1.0 / (sigma * sigma);
+    deadband_ = deadband;
     has_pending_ = false;
   }
   /// The prior for the frame `key` (-1: every call is a new frame): a pending
@@ -31,15 +44,21 @@ class DisparityOffsetPrior {
       info_ = pending_info_;
       has_pending_ = false;
     }
-    *mean = mean_;
+    given_mean_ = std::abs(mean_) < deadband_ ? 0.0 : mean_;
+    *mean = given_mean_;
     *info = info_;
   }
-  /// A successful solve of frame `key`: its estimate and its own information
-  /// on delta (px^-2); the posterior's sigma is never below min_sigma.
+  /// A successful solve of frame `key` from the prior Begin gave: its
+  /// estimate and its own information on delta (px^-2); the posterior's sigma
+  /// is never below min_sigma. The posterior mean is the one of the running
+  /// prior: the fit's estimate plus info (mean - given) / (info + frame_info),
+  /// i.e. the fit's estimate itself outside the deadband.
   void Record(std::int64_t key, double delta, double frame_info, double min_sigma) {
     has_pending_ = true;
     pending_key_ = key;
-    pending_mean_ = delta;
+    pending_mean_ = given_mean_ == mean_
+                        ? delta
+                        : delta + info_ * (mean_ - given_mean_) / (info_ + frame_info);
     pending_info_ = std::min(info_ + frame_info, 1.0 / (min_sigma * min_sigma));
   }
   /// The latest estimate (the latest frame's posterior) and its sigma.
@@ -47,7 +66,8 @@ class DisparityOffsetPrior {
   double sigma() const { return 1.0 / std::sqrt(has_pending_ ? pending_info_ : info_); }
 
  private:
-  double mean_ = 0.0, info_ = 1.0;
+  double mean_ = 0.0, info_ = 1.0, deadband_ = 0.0;
+  double given_mean_ = 0.0;  // the prior mean Begin gave the current frame
   bool has_pending_ = false;
   double pending_mean_ = 0.0, pending_info_ = 0.0;
   std::int64_t pending_key_ = -1;

@@ -177,7 +177,8 @@ class LmCloudSolverImpl final : public LmCloudSolver {
   double disparity_offset() const override { return offset_.mean(); }
   double disparity_offset_sigma() const override { return offset_.sigma(); }
   void Reset() override {
-    offset_.Reset(options_.disparity_offset_initial, options_.disparity_offset_sigma);
+    offset_.Reset(options_.disparity_offset_initial, options_.disparity_offset_sigma,
+                  options_.disparity_offset_deadband);
   }
 
  private:

@@ -90,7 +90,8 @@ class MlSolverImpl final : public MlSolver {
   double disparity_offset() const override { return offset_.mean(); }
   double disparity_offset_sigma() const override { return offset_.sigma(); }
   void Reset() override {
-    offset_.Reset(options_.disparity_offset_initial, options_.disparity_offset_sigma);
+    offset_.Reset(options_.disparity_offset_initial, options_.disparity_offset_sigma,
+                  options_.disparity_offset_deadband);
   }
   void WriteOptions(cv::FileStorage* fs) const override { vo::WriteOptions(options_, fs); }
 

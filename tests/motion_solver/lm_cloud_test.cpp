@@ -205,6 +205,8 @@ TEST(LmCloud, EstimatesDisparityOffsetOverASequence) {
       o.residual = r;
       o.weighting = "expected_error_ray";
       o.estimate_disparity_offset = true;
+      // The symmetric form runs with a 0.1 px deadband (ml.h): 0.3 px leaves it.
+      o.disparity_offset_deadband = std::string(r) == "symmetric_reprojection" ? 0.1 : 0.0;
       auto with = MakeLmCloudSolver(o);
       o.estimate_disparity_offset = false;
       auto without = MakeLmCloudSolver(o);

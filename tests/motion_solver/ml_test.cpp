@@ -315,13 +315,16 @@ TEST(Ml, ResidualFactorFloorLowersOnlyTheReportedCovariance) {
 // estimate_disparity_offset: a constant offset delta of every measured right
 // column (measured disparity = true - delta, re-triangulated as a pipeline
 // would) is recovered over a sequence, and the motion is then unbiased; with
-// exact calibration the estimate stays near 0.
+// exact calibration the estimate stays near 0. With a deadband of 0.1 px
+// (disparity_offset_deadband) the same: 0.3 px leaves the band.
 TEST(Ml, EstimatesDisparityOffsetOverASequence) {
   const StereoCamera cam = testing::KittiLikeCamera();
+  for (const double deadband : {0.0, 0.1})
   for (const double delta_true : {0.0, 0.3}) {
     MlOptions o;
     o.residual = "reprojection";
     o.estimate_disparity_offset = true;
+    o.disparity_offset_deadband = deadband;
     auto with = MakeMlSolver(o);
     o.estimate_disparity_offset = false;
     auto without = MakeMlSolver(o);
@@ -333,7 +336,8 @@ TEST(Ml, EstimatesDisparityOffsetOverASequence) {
         << why;
     const MlSolver* diag = with->get();
     ASSERT_NE(diag, nullptr);
-    std::cout << "delta true " << delta_true << " estimated " << diag->disparity_offset()
+    std::cout << "deadband " << deadband << " delta true " << delta_true << " estimated "
+              << diag->disparity_offset()
               << " +- " << diag->disparity_offset_sigma() << "; mean translation error "
               << err_with << " m (estimated) vs " << err_without << " m (not)\n";
     EXPECT_NEAR(diag->disparity_offset(), delta_true, 0.06);

@@ -100,6 +100,8 @@ struct LmCloudOptions {
   double disparity_offset_initial = 0.0;     ///< px, prior mean at start/Reset, finite
   double disparity_offset_sigma = 0.5;       ///< px, prior sigma at start/Reset, > 0
   double disparity_offset_min_sigma = 0.02;  ///< px, floor of the running sigma, > 0
+  /// px, >= 0 (0 = off): as ml.h disparity_offset_deadband.
+  double disparity_offset_deadband = 0.0;
 
   template <class V>
   void ForEachField(V& v) {
@@ -118,6 +120,7 @@ struct LmCloudOptions {
     v("disparity_offset_initial", disparity_offset_initial);
     v("disparity_offset_sigma", disparity_offset_sigma);
     v("disparity_offset_min_sigma", disparity_offset_min_sigma);
+    v("disparity_offset_deadband", disparity_offset_deadband);
   }
   Status Validate() const {
     VO_VALIDATE(mode == "rotation_translation" || mode == "translation" || mode == "rotation",
@@ -143,6 +146,8 @@ struct LmCloudOptions {
                 "estimate_disparity_offset (needs a reprojection residual, mode "
                 "rotation_translation)",
                 estimate_disparity_offset);
+    VO_VALIDATE(disparity_offset_deadband >= 0.0 && std::isfinite(disparity_offset_deadband),
+                "disparity_offset_deadband", disparity_offset_deadband);
     return internal::ValidateDisparityOffsetPrior(
         disparity_offset_initial, disparity_offset_sigma, disparity_offset_min_sigma);
   }

@@ -70,6 +70,14 @@ struct MlOptions {
   double disparity_offset_initial = 0.0;  ///< px, prior mean at start/Reset, finite
   double disparity_offset_sigma = 0.5;    ///< px, prior sigma at start/Reset, > 0
   double disparity_offset_min_sigma = 0.02;  ///< px, floor of the running sigma, > 0
+  /// px, >= 0 (0 = off): while the running estimate's magnitude is below it,
+  /// each frame's fit gets the no-offset prior N(0, running sigma^2) instead
+  /// (the frame's evidence still updates the running estimate, so a real
+  /// offset leaves the band and is applied as before). The estimate's own
+  /// floor: on images without an offset it settles on structure-dependent
+  /// disparity errors (-0.025 px on synthetic town), which biased the scale
+  /// (src/motion_solver/disparity_offset_prior.h; not in the seeds).
+  double disparity_offset_deadband = 0.0;
 
   /// "none" (Matthies B.11: Sigma_M = H^-1 from the input covariances) or
   /// "residual": Sigma_M times the a posteriori variance factor
@@ -117,6 +125,7 @@ struct MlOptions {
     v("disparity_offset_initial", disparity_offset_initial);
     v("disparity_offset_sigma", disparity_offset_sigma);
     v("disparity_offset_min_sigma", disparity_offset_min_sigma);
+    v("disparity_offset_deadband", disparity_offset_deadband);
   }
   Status Validate() const {
     VO_VALIDATE(residual == "3d" || residual == "reprojection", "residual", residual);
@@ -139,6 +148,8 @@ struct MlOptions {
     VO_VALIDATE(!estimate_disparity_offset || residual == "reprojection",
                 "estimate_disparity_offset (needs residual reprojection)",
                 estimate_disparity_offset);
+    VO_VALIDATE(disparity_offset_deadband >= 0.0 && std::isfinite(disparity_offset_deadband),
+                "disparity_offset_deadband", disparity_offset_deadband);
     return internal::ValidateDisparityOffsetPrior(
         disparity_offset_initial, disparity_offset_sigma, disparity_offset_min_sigma);
   }
