@@ -158,6 +158,35 @@ TEST(WindowBa, EstimatesADisparityOffset) {
   EXPECT_LT(TranslationError(out.T_world_cam, truth), 0.01);
 }
 
+// disparity_offset_deadband: a 0.3 px offset leaves a 0.1 px band (the second
+// window is refined exactly as without the band) but not a 0.5 px one, whose
+// second window gets the no-offset prior and is worse, while the running
+// estimate keeps the evidence (still ~0.3 px).
+TEST(WindowBa, DisparityOffsetDeadband) {
+  RefinerScene scene;
+  std::vector<Eigen::Isometry3d> truth;
+  const std::vector<WindowFrame> window = scene.Window(6, 150, 0.3, 8, &truth, 0.3);
+  std::vector<RefinerOutput> second;
+  std::vector<double> estimate;
+  for (const double band : {0.0, 0.1, 0.5}) {
+    WindowBaOptions o;
+    o.disparity_offset_deadband = band;
+    auto r = MakeWindowBaRefiner(o);
+    ASSERT_TRUE(r.ok());
+    ASSERT_TRUE(Refine(r->get(), window, scene.camera).refined);
+    second.push_back(Refine(r->get(), window, scene.camera));
+    ASSERT_TRUE(second.back().refined) << second.back().failure_reason;
+    estimate.push_back((*r)->disparity_offset());
+  }
+  for (std::size_t k = 0; k < truth.size(); ++k) {
+    EXPECT_TRUE(second[1].T_world_cam[k].matrix() == second[0].T_world_cam[k].matrix()) << k;
+  }
+  const double err_plain = TranslationError(second[0].T_world_cam, truth);
+  const double err_band = TranslationError(second[2].T_world_cam, truth);
+  EXPECT_GT(err_band, 2.0 * err_plain) << err_band << " vs " << err_plain;
+  EXPECT_NEAR(estimate[2], 0.3, 0.05);
+}
+
 TEST(WindowBa, TooFewLandmarksRefinesNothing) {
   RefinerScene scene;
   std::vector<Eigen::Isometry3d> truth;

@@ -53,6 +53,8 @@ struct WindowBaOptions {
   double disparity_offset_initial = 0.0;     ///< px, finite
   double disparity_offset_sigma = 0.5;       ///< px, > 0
   double disparity_offset_min_sigma = 0.02;  ///< px, > 0
+  /// px, >= 0 (0 = off): as ml.h disparity_offset_deadband, per window.
+  double disparity_offset_deadband = 0.0;
   /// "none" (the inverse information) or "residual" (times the a posteriori
   /// variance factor max(1, cost / redundancy)).
   std::string covariance_scaling = "residual";
@@ -69,6 +71,7 @@ struct WindowBaOptions {
     v("disparity_offset_initial", disparity_offset_initial);
     v("disparity_offset_sigma", disparity_offset_sigma);
     v("disparity_offset_min_sigma", disparity_offset_min_sigma);
+    v("disparity_offset_deadband", disparity_offset_deadband);
     v("covariance_scaling", covariance_scaling);
   }
   Status Validate() const;
