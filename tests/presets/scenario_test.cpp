@@ -191,6 +191,47 @@ TEST_P(ScenarioPiece, NoConfidentWrongMotionAndRecovers) {
 // significant (measured on this piece: every standing frame after the first
 // reported moving by > 1 mm on "fit", none on "before_fit"); on "before_fit"
 // at most one may be.
+// disparity_offset_deadband (session 23): the synthetic worlds have no
+// disparity offset, but without the band ml's running estimate settles on
+// -0.02..-0.03 px of structure-dependent disparity error and stretches the
+// path. best on clean town seed 1, the first 120 frames, path length over the
+// true one: +0.064 % with best.yaml's 0.1 px band, +0.114 % without it
+// (measured; docs/results.md "Session 23").
+TEST(OffsetDeadband, KeepsTheTownsScale) {
+  constexpr std::uint64_t seed = 1;
+  constexpr int frames = 120;
+  auto sc = sim::MakeScenario("town", 300, seed);
+  ASSERT_TRUE(sc.ok()) << sc.status().ToString();
+  const std::string yaml = testing::PresetText("best");
+  std::string without = yaml;
+  ASSERT_TRUE(testing::ReplaceFirst(&without, "disparity_offset_deadband: 0.1",
+                                    "disparity_offset_deadband: 0"));
+  double stretch[2] = {0.0, 0.0};
+  for (int variant = 0; variant < 2; ++variant) {
+    auto root = ConfigNode::LoadString(variant == 0 ? yaml : without, "best.yaml (test)");
+    ASSERT_TRUE(root.ok()) << root.status().ToString();
+    auto pipe = testing::BuildFromConfig(*root, sc->camera);
+    ASSERT_TRUE(pipe.ok()) << pipe.status().ToString();
+    double est = 0.0, truth = 0.0;
+    for (int k = 0; k < frames; ++k) {
+      StereoFrame f;
+      ASSERT_TRUE(RenderPieceFrame(*sc, k, 0, sim::RenderOptions(), seed, &f).ok());
+      auto r = pipe->Process(f);
+      ASSERT_TRUE(r.ok()) << r.status().ToString();
+      if (k == 0) continue;
+      ASSERT_TRUE(r->success) << "frame " << k << ": " << r->failure_reason;
+      est += r->T_prev_curr.translation().norm();
+      truth += (sc->T_world_cam[static_cast<std::size_t>(k - 1)].inverse() *
+                sc->T_world_cam[static_cast<std::size_t>(k)]).translation().norm();
+    }
+    stretch[variant] = 100.0 * (est / truth - 1.0);
+  }
+  std::printf("[best town seed 1 frames 0-%d] path length error: deadband 0.1 px %+.3f %%, "
+              "none %+.3f %%\n", frames - 1, stretch[0], stretch[1]);
+  EXPECT_LT(std::abs(stretch[0]), 0.09);
+  EXPECT_GT(stretch[1], stretch[0] + 0.03);
+}
+
 TEST(StationaryPoints, BeforeFitReportsTheStandingFramesOfAStop) {
   constexpr std::uint64_t seed = 3;
   auto sc = sim::MakeScenario("town", 300, seed);
