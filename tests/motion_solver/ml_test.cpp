@@ -348,6 +348,13 @@ TEST(Ml, EstimatesDisparityOffsetOverASequence) {
     (*with)->Reset();
     EXPECT_EQ(diag->disparity_offset(), 0.0);
   }
+  MlOptions bad;
+  bad.residual = "reprojection";
+  bad.disparity_offset_deadband = -0.1;
+  const auto refused = MakeMlSolver(bad);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.status().message().find("disparity_offset_deadband"), std::string::npos)
+      << refused.status().ToString();
 }
 
 // A point whose two frames cannot be explained at any finite depth (a
