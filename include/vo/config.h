@@ -163,12 +163,15 @@ Status ViolatedConstraint(const std::string& field, const std::string& value,
   } while (0)
 
 namespace internal {
-/// The three fields of a running disparity-offset prior (ml, lm_cloud,
-/// window_ba: disparity_offset_initial finite, _sigma > 0, _min_sigma > 0).
-inline Status ValidateDisparityOffsetPrior(double initial, double sigma, double min_sigma) {
+/// The four fields of a running disparity-offset prior (ml, lm_cloud,
+/// window_ba: disparity_offset_initial finite, _sigma > 0, _min_sigma > 0,
+/// _deadband finite and >= 0).
+inline Status ValidateDisparityOffsetPrior(double initial, double sigma, double min_sigma,
+                                           double deadband) {
   VO_VALIDATE(std::isfinite(initial), "disparity_offset_initial", initial);
   VO_VALIDATE(sigma > 0.0, "disparity_offset_sigma", sigma);
   VO_VALIDATE(min_sigma > 0.0, "disparity_offset_min_sigma", min_sigma);
+  VO_VALIDATE(deadband >= 0.0 && std::isfinite(deadband), "disparity_offset_deadband", deadband);
   return OkStatus();
 }
 }  // namespace internal

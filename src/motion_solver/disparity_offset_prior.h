@@ -26,6 +26,21 @@
 namespace vo {
 namespace internal {
 
+/// The prior mean a fit is given: 0 (no offset) while |running| < deadband.
+inline double DeadbandPriorMean(double running, double deadband) {
+  return std::abs(running) < deadband ? 0.0 : running;
+}
+
+/// The running prior's posterior mean from a fit that was given the prior
+/// mean `given` instead of `running` (information prior_info each): the fit's
+/// estimate moved back by what the shift moved it, prior_info (running -
+/// given) / posterior_info (exact for a linear fit); the fit's estimate itself
+/// when given == running.
+inline double RunningPosteriorMean(double fit, double running, double given, double prior_info,
+                                   double posterior_info) {
+  return given == running ? fit : fit + prior_info * (running - given) / posterior_info;
+}
+
 class DisparityOffsetPrior {
  public:
   /// Back to N(mean, sigma^2), nothing pending; `deadband` (px, >= 0; 0 = off)
@@ -44,21 +59,18 @@ class DisparityOffsetPrior {
       info_ = pending_info_;
       has_pending_ = false;
     }
-    given_mean_ = std::abs(mean_) < deadband_ ? 0.0 : mean_;
+    given_mean_ = DeadbandPriorMean(mean_, deadband_);
     *mean = given_mean_;
     *info = info_;
   }
   /// A successful solve of frame `key` from the prior Begin gave: its
   /// estimate and its own information on delta (px^-2); the posterior's sigma
-  /// is never below min_sigma. The posterior mean is the one of the running
-  /// prior: the fit's estimate plus info (mean - given) / (info + frame_info),
-  /// i.e. the fit's estimate itself outside the deadband.
+  /// is never below min_sigma. The posterior mean is the running prior's
+  /// (RunningPosteriorMean; the fit's estimate itself outside the deadband).
   void Record(std::int64_t key, double delta, double frame_info, double min_sigma) {
     has_pending_ = true;
     pending_key_ = key;
-    pending_mean_ = given_mean_ == mean_
-                        ? delta
-                        : delta + info_ * (mean_ - given_mean_) / (info_ + frame_info);
+    pending_mean_ = RunningPosteriorMean(delta, mean_, given_mean_, info_, info_ + frame_info);
     pending_info_ = std::min(info_ + frame_info, 1.0 / (min_sigma * min_sigma));
   }
   /// The latest estimate (the latest frame's posterior) and its sigma.

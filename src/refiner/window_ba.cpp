@@ -25,6 +25,7 @@
 #include <Eigen/QR>
 
 #include "geometry/stereo_projection.h"
+#include "motion_solver/disparity_offset_prior.h"
 #include "vo/geometry/so3.h"
 
 namespace vo {
@@ -37,9 +38,8 @@ Status WindowBaOptions::Validate() const {
   VO_VALIDATE(function_tolerance > 0.0, "function_tolerance", function_tolerance);
   VO_VALIDATE(min_landmarks >= 3, "min_landmarks", min_landmarks);
   VO_RETURN_IF_ERROR(internal::ValidateDisparityOffsetPrior(
-      disparity_offset_initial, disparity_offset_sigma, disparity_offset_min_sigma));
-  VO_VALIDATE(disparity_offset_deadband >= 0.0 && std::isfinite(disparity_offset_deadband),
-              "disparity_offset_deadband", disparity_offset_deadband);
+      disparity_offset_initial, disparity_offset_sigma, disparity_offset_min_sigma,
+      disparity_offset_deadband));
   VO_VALIDATE(covariance_scaling == "none" || covariance_scaling == "residual",
               "covariance_scaling", covariance_scaling);
   return OkStatus();
@@ -328,7 +328,7 @@ Status WindowBaRefinerImpl::DoRefine(const RefinerInput& input, RefinerOutput* o
   s.T = out->T_world_cam;
   // disparity_offset_deadband (ml.h): inside the band the window is given
   // the no-offset prior; the running estimate keeps the evidence (below).
-  const double given = std::abs(delta_) < options_.disparity_offset_deadband ? 0.0 : delta_;
+  const double given = DeadbandPriorMean(delta_, options_.disparity_offset_deadband);
   s.delta = options_.estimate_disparity_offset ? given : 0.0;
   prior_mean_ = given;
   prior_info_ = 1.0 / (delta_sigma_ * delta_sigma_);
@@ -395,10 +395,8 @@ Status WindowBaRefinerImpl::DoRefine(const RefinerInput& input, RefinerOutput* o
       out->covariance_valid = true;
     }
     if (options_.estimate_disparity_offset && cov.allFinite() && cov(n - 1, n - 1) > 0.0) {
-      // The posterior of the running prior: the window's estimate moved back
-      // by what centring the prior on `given` moved it (exact when linear).
-      delta_ = given == delta_ ? s.delta
-                               : s.delta + prior_info_ * (delta_ - given) * cov(n - 1, n - 1);
+      delta_ = RunningPosteriorMean(s.delta, delta_, given, prior_info_,
+                                    1.0 / cov(n - 1, n - 1));
       delta_sigma_ = std::max(std::sqrt(cov(n - 1, n - 1)), options_.disparity_offset_min_sigma);
     }
   }

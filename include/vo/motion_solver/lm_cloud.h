@@ -146,10 +146,10 @@ struct LmCloudOptions {
                 "estimate_disparity_offset (needs a reprojection residual, mode "
                 "rotation_translation)",
                 estimate_disparity_offset);
-    VO_VALIDATE(disparity_offset_deadband >= 0.0 && std::isfinite(disparity_offset_deadband),
-                "disparity_offset_deadband", disparity_offset_deadband);
-    return internal::ValidateDisparityOffsetPrior(
-        disparity_offset_initial, disparity_offset_sigma, disparity_offset_min_sigma);
+    return internal::ValidateDisparityOffsetPrior(disparity_offset_initial,
+                                                  disparity_offset_sigma,
+                                                  disparity_offset_min_sigma,
+                                                  disparity_offset_deadband);
   }
 };
 

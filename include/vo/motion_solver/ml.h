@@ -148,10 +148,10 @@ struct MlOptions {
     VO_VALIDATE(!estimate_disparity_offset || residual == "reprojection",
                 "estimate_disparity_offset (needs residual reprojection)",
                 estimate_disparity_offset);
-    VO_VALIDATE(disparity_offset_deadband >= 0.0 && std::isfinite(disparity_offset_deadband),
-                "disparity_offset_deadband", disparity_offset_deadband);
-    return internal::ValidateDisparityOffsetPrior(
-        disparity_offset_initial, disparity_offset_sigma, disparity_offset_min_sigma);
+    return internal::ValidateDisparityOffsetPrior(disparity_offset_initial,
+                                                  disparity_offset_sigma,
+                                                  disparity_offset_min_sigma,
+                                                  disparity_offset_deadband);
   }
 };
 
