@@ -114,6 +114,13 @@ struct PipelineOptions {
   /// coherently along the chain (vo/geometry/world_covariance.h). 0: the
   /// motions' errors alone, taken independent. [0, 0.5).
   double world_scale_sigma = 0.0;
+  /// Model error of MotionResult::world_covariance (issue 16, session 25; not
+  /// in the seeds): the standard deviation, in rad per metre travelled on
+  /// each axis, of one rotation rate shared by every motion of the run (a
+  /// flow bias of one sign, e.g. features on the ground plane drifting with
+  /// its foreshortening), propagated coherently along the chain
+  /// (vo/geometry/world_covariance.h). 0: none. [0, 0.01).
+  double world_rotation_sigma = 0.0;
   /// Tasks run at once inside one frame (issue 17, not in the seeds): the two
   /// images' pyramids and detections, chunks of the stereo matching. The
   /// output is byte for byte the same for any value; 1 starts no thread.
@@ -139,6 +146,7 @@ struct PipelineOptions {
     v("stationary_gate", stationary_gate);
     v("stationary_points", stationary_points);
     v("world_scale_sigma", world_scale_sigma);
+    v("world_rotation_sigma", world_rotation_sigma);
     v("threads", threads);
   }
   Status Validate() const;

@@ -140,12 +140,18 @@ struct MotionResult {
   /// Of T_world_curr (same convention): every frame's `covariance` composed
   /// along the chain (a failed frame's fallback spread included, NaN after a
   /// non-finite one) plus the run's common scale error
-  /// (PipelineOptions::world_scale_sigma, vo/geometry/world_covariance.h).
+  /// (PipelineOptions::world_scale_sigma) and rotation rate
+  /// (world_rotation_sigma; vo/geometry/world_covariance.h).
   /// Zero on a first frame. Not changed by a refiner.
   Matrix6d world_covariance = Matrix6d::Zero();
   int num_features = 0;    ///< stereo features in the current frame
   int num_matches = 0;     ///< temporal matches before outlier rejection
   int num_inliers = 0;     ///< matches used in the final fit
+  /// The current features' track ids (StereoFeature::track_id) of those
+  /// num_inliers matches, in the fit's order: the reference head's first,
+  /// then each extra head's (ids are unique within a head). Empty on a
+  /// failed or first frame.
+  std::vector<std::int64_t> inlier_track_ids;
   /// Acquisition (issue 12): the motion hypothesis whose tracking won (most
   /// inliers after the pre-fit rejectors), how many were tried, and the
   /// winner's inlier count before the fit. Unset on a first frame.

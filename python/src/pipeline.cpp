@@ -1,6 +1,8 @@
 // Copyright (c) 2026 The vo authors. BSD-3-Clause.
 //
 // vo.Pipeline and vo.MotionResult.
+#include <algorithm>
+#include <cstdint>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -125,10 +127,19 @@ T_world_curr is the pose in the first frame's camera frame.)doc")
       .def_readonly("world_covariance", &MotionResult::world_covariance,
                     "6x6 float64 Sigma of T_world_curr (same convention): the motions' "
                     "covariances composed along the chain plus the run's common scale error "
-                    "(pipeline world_scale_sigma)")
+                    "(pipeline world_scale_sigma) and rotation rate (world_rotation_sigma)")
       .def_readonly("features", &MotionResult::num_features, "stereo features in this frame")
       .def_readonly("matches", &MotionResult::num_matches, "temporal matches before rejection")
       .def_readonly("inliers", &MotionResult::num_inliers, "matches used in the final fit")
+      .def_property_readonly(
+          "inlier_track_ids",
+          [](const MotionResult& r) {
+            py::array_t<std::int64_t> a(static_cast<py::ssize_t>(r.inlier_track_ids.size()));
+            std::copy(r.inlier_track_ids.begin(), r.inlier_track_ids.end(), a.mutable_data());
+            return a;
+          },
+          "int64 array: the track ids of the current features used in the final fit, one per "
+          "inlier (empty on a failed or first frame)")
       .def_property_readonly(
           "prediction", [](const MotionResult& r) { return std::string(PredictionSourceName(r.prediction)); },
           "the motion hypothesis whose tracking won: 'prior', 'constant_velocity', "

@@ -15,6 +15,8 @@
 #include "vo/geometry/so3.h"
 #include "vo/motion_solver.h"
 
+#include "geometry/stereo_projection.h"
+
 namespace vo {
 namespace internal {
 namespace {
@@ -61,8 +63,32 @@ Status ResidualRigidityRejector::DoReject(const RejectionInput& input,
       continue;
     }
     const Eigen::Vector3d X = T_curr_prev * P.p_cam;  // R P + T
-    const Eigen::Vector3d e = Q.p_cam - X;            // Doc 6.5 p.30: Q - R P - T
-    const Eigen::Matrix3d C = Q.covariance + R * P.covariance * R.transpose();
+    // de/d delta for T_prev_curr_true = T_prev_curr Exp(delta):
+    // T_curr_prev_true P ~ X + [X]x phi - rho, so the 3-D error changes by
+    // -[X]x phi + rho.
+    Eigen::Matrix<double, 3, 6> J;
+    J.leftCols<3>() = -Skew(X);
+    J.rightCols<3>().setIdentity();
+    Eigen::Vector3d e;
+    Eigen::Matrix3d C;
+    if (options_.space == "image" && input.camera != nullptr && X.z() > 0.0 && Q.p_cam.z() > 0.0) {
+      // The same error measured where the noise is (not in the seeds,
+      // session 25): (uL, vL, uR) of Q against the projection of R P + T.
+      // Depth is 1 / disparity, so a Gaussian pixel error is a skewed 3-D one
+      // (the far tail longer, more so for the farther P of a forward step);
+      // a 3-D test then removes more of one side of the scale error than of
+      // the other. Each covariance is carried to pixels with the projection's
+      // Jacobian at its own point, and so is the fit's share.
+      const Eigen::Matrix3d Jx = StereoProjectJacobian(*input.camera, X).topRows<3>();
+      const Eigen::Matrix3d Jq = StereoProjectJacobian(*input.camera, Q.p_cam).topRows<3>();
+      e = StereoProject(*input.camera, Q.p_cam).head<3>() -
+          StereoProject(*input.camera, X).head<3>();
+      C = Jq * Q.covariance * Jq.transpose() + Jx * R * P.covariance * R.transpose() * Jx.transpose();
+      J = Jx * J;
+    } else {
+      e = Q.p_cam - X;  // Doc 6.5 p.30: Q - R P - T
+      C = Q.covariance + R * P.covariance * R.transpose();
+    }
     Eigen::LLT<Eigen::Matrix3d> llt(C);
     if (llt.info() != Eigen::Success) {
       (*inlier)[i] = 0;
@@ -71,11 +97,6 @@ Status ResidualRigidityRejector::DoReject(const RejectionInput& input,
     }
     Eigen::Matrix3d Cr = C;
     if (subtract) {
-      // de/d delta for T_prev_curr_true = T_prev_curr Exp(delta):
-      // T_curr_prev_true P ~ X + [X]x phi - rho, so e changes by -[X]x phi + rho.
-      Eigen::Matrix<double, 3, 6> J;
-      J.leftCols<3>() = -Skew(X);
-      J.rightCols<3>().setIdentity();
       const Eigen::Matrix3d M = J * fit_covariance * J.transpose();
       // Clamp in the metric of C: eigenvalues of L^-1 (C - M) L^-T >= fraction.
       const Eigen::Matrix3d L = llt.matrixL();

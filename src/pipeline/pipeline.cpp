@@ -44,6 +44,8 @@ Status PipelineOptions::Validate() const {
               "stationary_points", stationary_points);
   VO_VALIDATE(world_scale_sigma >= 0.0 && world_scale_sigma < 0.5, "world_scale_sigma",
               world_scale_sigma);
+  VO_VALIDATE(world_rotation_sigma >= 0.0 && world_rotation_sigma < 0.01,
+              "world_rotation_sigma", world_rotation_sigma);
   VO_VALIDATE(threads >= 1 && threads <= 64, "threads", threads);
   return OkStatus();
 }
@@ -672,6 +674,12 @@ void Pipeline::Impl::Succeed(MotionResult* result) {
   result->covariance = w.estimate.covariance;
   result->covariance_valid = w.estimate.covariance_valid;
   result->num_inliers = CountInliers(w.inlier);
+  result->inlier_track_ids.clear();
+  // The current features take their previous feature's id when the head
+  // commits (after the fit), so the id is read from P.
+  for (std::size_t i = 0; i < w.inlier.size() && i < w.P.size(); ++i) {
+    if (w.inlier[i]) result->inlier_track_ids.push_back(w.P[i].track_id);
+  }
   predictor.OnSuccess(w.estimate.T_prev_curr, result->prediction_inliers);
   if (options.model_refinement) RefineModels();
 }
@@ -979,7 +987,8 @@ StatusOr<Pipeline> PipelineBuilder::Build() {
   }
   auto impl = std::make_unique<Pipeline::Impl>();
   impl->options = s.options;
-  impl->world_covariance = WorldCovarianceChain(s.options.world_scale_sigma);
+  impl->world_covariance =
+      WorldCovarianceChain(s.options.world_scale_sigma, s.options.world_rotation_sigma);
   impl->solvers = std::move(s.solvers);
   impl->refiner = std::move(s.refiner);
   impl->tracks.Configure(impl->refiner->window_frames());

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <iostream>
 #include <random>
 
@@ -233,6 +234,79 @@ TEST(ResidualRigidity, RobustScaleJudgesAgainstTheFramesOwnScatter) {
       EXPECT_LT(kept_in, 0.5 * in_pts);
     }
   }
+}
+
+// Mean forward error of a 1 m step after one reject / refit with the test in
+// `space` (the pipeline's kAfterFit loop once: fit all points, reject at that
+// fit, refit the rest), Gaussian pixel noise `sigma` on every coordinate.
+double ForwardErrorAfterRejection(const char* space, double sigma, int* removed) {
+  const StereoCamera cam = testing::KittiLikeCamera();
+  MlOptions mo;
+  mo.residual = "reprojection";
+  auto solver = MakeMlSolver(mo);
+  EXPECT_TRUE(solver.ok());
+  ResidualRigidityOptions ro;
+  ro.test = "mahalanobis";
+  ro.k_sigma = 2.0;
+  ro.worst_only = false;
+  ro.robust_scale = true;
+  ro.space = space;
+  auto rej = MakeResidualRigidityRejector(ro);
+  EXPECT_TRUE(rej.ok());
+  std::mt19937 rng(11);
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = Eigen::Vector3d(0, 0, 1.0);
+  double sum = 0;
+  int n = 0;
+  *removed = 0;
+  for (int k = 0; k < 400; ++k) {
+    auto s = testing::MakePair(cam, T, testing::RandomPointsInView(cam, 150, 3, 60, &rng),
+                               NoiseModel{PixelNoise::kGaussian, sigma}, &rng);
+    std::vector<std::uint8_t> mask(s.prev.size(), 1);
+    const MotionEstimate first = Fit(**solver, s, mask, cam);
+    if (!first.success) continue;
+    RejectionInput in;
+    in.prev = &s.prev;
+    in.curr = &s.curr;
+    in.camera = &cam;
+    in.motion = &first;
+    EXPECT_TRUE((*rej)->Reject(in, &mask).ok());
+    *removed += static_cast<int>(std::count(mask.begin(), mask.end(), 0));
+    const MotionEstimate e = Fit(**solver, s, mask, cam);
+    if (!e.success) continue;
+    sum += e.T_prev_curr.translation().z() - 1.0;
+    ++n;
+  }
+  EXPECT_EQ(n, 400) << space;
+  return sum / std::max(n, 1);
+}
+
+// The 3-D test (Doc 6.5 p.30) judges Q - R P - T with Gaussian covariances,
+// but depth is 1 / disparity: its error is skewed, the far tail longer, and
+// longer for the farther P of a forward step. Removing the points beyond 2
+// sigma then removes more of one sign of the scale error than of the other,
+// and the refit's step comes out long (synthetic drive 5 DN, best.yaml: path
+// +0.11 % against +0.05 % with the image-space test). The same test on
+// (uL, vL, uR) pixels, where the noise is Gaussian, keeps the scale. Measured
+// (400 pairs of 150 points, 3-60 m): 3d +0.92 mm, image -0.11 mm per metre;
+// the standard error of either mean is ~0.14 mm.
+TEST(ResidualRigidity, ImageSpaceTestKeepsTheScale) {
+  int removed_3d = 0, removed_image = 0;
+  const double e3d = ForwardErrorAfterRejection("3d", 0.5, &removed_3d);
+  const double eimg = ForwardErrorAfterRejection("image", 0.5, &removed_image);
+  std::cout << "[residual_rigidity] mean forward error at 0.5 px after reject + refit: 3d "
+            << e3d * 1e3 << " mm (" << removed_3d << " removed), image " << eimg * 1e3 << " mm ("
+            << removed_image << " removed) per 1 m step\n";
+  EXPECT_LT(std::abs(eimg), 0.0005);
+  EXPECT_GT(e3d, eimg + 0.0005);
+}
+
+TEST(ResidualRigidity, SpaceIsValidated) {
+  ResidualRigidityOptions o;
+  o.space = "pixels";
+  const Status st = o.Validate();
+  EXPECT_FALSE(st.ok());
+  EXPECT_NE(st.message().find("space"), std::string::npos) << st.message();
 }
 
 }  // namespace

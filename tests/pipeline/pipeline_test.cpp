@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <set>
+
 #include "support/shifted_plane.h"
 #include "support/test_stages.h"
 #include "vo/registry.h"
@@ -156,6 +158,33 @@ TEST(Pipeline, RecoversTranslationOfAShiftedPlane) {
     }
   }
   EXPECT_NEAR(p->T_world_curr().translation().x(), 5 * scene.step_m, 0.05);
+}
+
+// MotionResult::inlier_track_ids: one id per final inlier, each the id of a
+// current feature that continued a previous one, none twice.
+TEST(Pipeline, InlierTrackIdsNameTheFitsFeatures) {
+  ShiftedPlane scene;
+  auto p = BuildFromString(kConfig, scene.camera);
+  ASSERT_TRUE(p.ok()) << p.status().ToString();
+  for (int k = 0; k < 4; ++k) {
+    auto r = p->Process(scene.Frame(k));
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+    ASSERT_TRUE(r->success) << r->failure_reason;
+    if (k == 0) {
+      EXPECT_TRUE(r->inlier_track_ids.empty());
+      continue;
+    }
+    ASSERT_EQ(static_cast<int>(r->inlier_track_ids.size()), r->num_inliers) << "frame " << k;
+    std::set<std::int64_t> tracked;
+    for (const StereoFeature& f : p->CurrentFeatures()) {
+      if (f.left.age > 0) tracked.insert(f.track_id);
+    }
+    std::set<std::int64_t> seen;
+    for (std::int64_t id : r->inlier_track_ids) {
+      EXPECT_TRUE(tracked.count(id)) << "frame " << k << ": id " << id << " is no continued track";
+      EXPECT_TRUE(seen.insert(id).second) << "frame " << k << ": id " << id << " twice";
+    }
+  }
 }
 
 TEST(Pipeline, SameInputTwiceGivesIdenticalOutput) {

@@ -30,9 +30,10 @@ TEST(WorldCovariancePipeline, IsTheChainOfTheMotionCovariancesWithTheScaleTerm) 
   const int n = 8;
   auto sc = sim::MakeScenario("forward", n, 3);
   ASSERT_TRUE(sc.ok());
-  auto p = Build("pipeline: { world_scale_sigma: 0.002 }\n", sc->camera);
+  auto p = Build("pipeline: { world_scale_sigma: 0.002, world_rotation_sigma: 0.0001 }\n",
+                 sc->camera);
   ASSERT_TRUE(p.ok()) << p.status().ToString();
-  WorldCovarianceChain chain(0.002);
+  WorldCovarianceChain chain(0.002, 0.0001);
   sim::RenderOptions ro;
   ro.noise_sigma = 2.0;
   for (int i = 0; i < n; ++i) {
@@ -51,6 +52,12 @@ TEST(WorldCovariancePipeline, IsTheChainOfTheMotionCovariancesWithTheScaleTerm) 
   // The scale term is there: larger than the independent chain along the
   // direction of travel (forward: the camera's z).
   EXPECT_GT(chain.covariance()(5, 5), chain.independent()(5, 5) * 1.05);
+  // And the rotation-rate term: the world rotation's variance grows by at
+  // least (distance x sigma)^2 on each axis.
+  const double d = p->T_world_curr().translation().norm();
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_GT(chain.covariance()(k, k) - chain.independent()(k, k), 0.9 * d * d * 1e-8) << k;
+  }
 }
 
 TEST(WorldCovariancePipeline, ABadScaleSigmaIsRefusedByName) {
@@ -60,6 +67,12 @@ TEST(WorldCovariancePipeline, ABadScaleSigmaIsRefusedByName) {
     auto p = Build(std::string("pipeline: { world_scale_sigma: ") + v + " }\n", sc->camera);
     ASSERT_FALSE(p.ok()) << v;
     EXPECT_NE(p.status().message().find("world_scale_sigma"), std::string::npos)
+        << p.status().message();
+  }
+  for (const char* v : {"-1e-5", "0.01", ".nan"}) {
+    auto p = Build(std::string("pipeline: { world_rotation_sigma: ") + v + " }\n", sc->camera);
+    ASSERT_FALSE(p.ok()) << v;
+    EXPECT_NE(p.status().message().find("world_rotation_sigma"), std::string::npos)
         << p.status().message();
   }
 }

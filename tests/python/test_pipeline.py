@@ -112,6 +112,9 @@ def test_motion_result_fields(kitti06):
     np.testing.assert_array_equal(first.T_prev_curr, np.eye(4))
     r = pipe.process(seq[1])
     assert r.frame_index == 1 and r.inliers > 20 and r.failure_reason == ""
+    assert first.inlier_track_ids.size == 0
+    ids = r.inlier_track_ids
+    assert ids.dtype == np.int64 and ids.size == r.inliers and np.unique(ids).size == ids.size
     assert r.T_prev_curr.shape == (4, 4) and r.T_prev_curr.dtype == np.float64
     assert r.covariance.shape == (6, 6) and r.covariance_valid
     np.testing.assert_array_equal(first.world_covariance, np.zeros((6, 6)))

@@ -17,7 +17,16 @@
 //   square root of the distance where the real error grows linearly
 //   (session 9: best on 20 seeds of drive at 2 DN, mean world NEES 28-33 at
 //   frames 100-300 with a calibrated motion NEES of 5.2-6.0 per run; the
-//   along-track error was 5-10 sigma, the other axes within 2 sigma).
+//   along-track error was 5-10 sigma, the other axes within 2 sigma);
+// * optionally a second shared error: one rotation rate b per metre travelled
+//   (3 axes, camera frame, b ~ N(0, rotation_sigma^2 I)), each motion
+//   rotated by Exp(|t| b). Its Jacobian (6 x 3) is propagated the same way,
+//     K_curr = Ad(T_prev_curr^-1) K_prev + [|t| I; 0],
+//   and it adds rotation_sigma^2 K K^T. A front end whose flow is biased the
+//   same way on every frame (session 25: the ground plane's features drift
+//   with its foreshortening, a pitch of -1e-5 rad per metre on the synthetic
+//   drive) turns the world pose by a growing angle, and the position error
+//   it causes grows as the distance squared.
 #pragma once
 
 #include <cmath>
@@ -34,12 +43,16 @@ class WorldCovarianceChain {
  public:
   /// scale_sigma: standard deviation of the run's common relative scale
   /// error (0: none, the motions' errors alone).
-  explicit WorldCovarianceChain(double scale_sigma = 0.0) : scale_sigma_(scale_sigma) {}
+  /// rotation_sigma: standard deviation (rad per metre, each axis) of the
+  /// run's common rotation rate (0: none).
+  explicit WorldCovarianceChain(double scale_sigma = 0.0, double rotation_sigma = 0.0)
+      : scale_sigma_(scale_sigma), rotation_sigma_(rotation_sigma) {}
 
   /// The first frame: the world pose is exact (the world is its frame).
   void Reset() {
     independent_.setZero();
     scale_jacobian_.setZero();
+    rotation_jacobian_.setZero();
   }
 
   /// Appends one motion T_prev_curr with its covariance. A non-finite
@@ -50,21 +63,30 @@ class WorldCovarianceChain {
                                 ? motion_covariance
                                 : Matrix6d::Constant(std::numeric_limits<double>::quiet_NaN());
     independent_ = ComposeCovariance(independent_, T_prev_curr, motion);
-    scale_jacobian_ = Adjoint(T_prev_curr.inverse()) * scale_jacobian_;
+    const Matrix6d back = Adjoint(T_prev_curr.inverse());
+    scale_jacobian_ = back * scale_jacobian_;
     scale_jacobian_.tail<3>() += T_prev_curr.linear().transpose() * T_prev_curr.translation();
+    rotation_jacobian_ = back * rotation_jacobian_;
+    rotation_jacobian_.topRows<3>() +=
+        T_prev_curr.translation().norm() * Eigen::Matrix3d::Identity();
   }
 
-  /// Of T_world_curr: the independent part plus the common scale term.
+  /// Of T_world_curr: the independent part plus the common scale and
+  /// rotation-rate terms.
   Matrix6d covariance() const {
-    return independent_ + scale_sigma_ * scale_sigma_ * scale_jacobian_ * scale_jacobian_.transpose();
+    return independent_ +
+           scale_sigma_ * scale_sigma_ * scale_jacobian_ * scale_jacobian_.transpose() +
+           rotation_sigma_ * rotation_sigma_ * rotation_jacobian_ * rotation_jacobian_.transpose();
   }
   /// The independent part alone (ComposeCovariance along the chain).
   const Matrix6d& independent() const { return independent_; }
 
  private:
   double scale_sigma_ = 0.0;
+  double rotation_sigma_ = 0.0;
   Matrix6d independent_ = Matrix6d::Zero();
   Vector6d scale_jacobian_ = Vector6d::Zero();
+  Eigen::Matrix<double, 6, 3> rotation_jacobian_ = Eigen::Matrix<double, 6, 3>::Zero();
 };
 
 }  // namespace vo

@@ -46,6 +46,16 @@ struct ResidualRigidityOptions {
   /// covariances say (blur, noise) the test then removes the points that
   /// stand out from that frame's own scatter instead of most of the frame.
   bool robust_scale = false;
+  /// Where the error is measured (not in the seeds, session 25): "3d" is
+  /// Doc 6.5 p.30's e = Q - R P - T with Sigma_Q + R Sigma_P R^T; "image" is
+  /// the same error as (uL, vL, uR) pixels, Q's projection minus the
+  /// projection of R P + T, each covariance (and the fit's share) carried
+  /// through the projection's Jacobian. The pixel noise is Gaussian where the
+  /// 3-D error is skewed along depth, so the 3-D test removes more of one
+  /// side of the scale error than of the other (synthetic drive, 5 DN: the
+  /// 3-D test at the true motion lengthens a fit's path by 0.05 %). A point
+  /// at or behind either camera plane is tested in 3-D.
+  std::string space = "3d";
 
   template <class V>
   void ForEachField(V& v) {
@@ -56,6 +66,7 @@ struct ResidualRigidityOptions {
     v("min_variance_fraction", min_variance_fraction);
     v("min_inliers", min_inliers);
     v("robust_scale", robust_scale);
+    v("space", space);
   }
   Status Validate() const {
     VO_VALIDATE(k_sigma > 0.0, "k_sigma", k_sigma);
@@ -63,6 +74,7 @@ struct ResidualRigidityOptions {
     VO_VALIDATE(min_variance_fraction > 0.0 && min_variance_fraction <= 1.0,
                 "min_variance_fraction", min_variance_fraction);
     VO_VALIDATE(min_inliers >= 0, "min_inliers", min_inliers);
+    VO_VALIDATE(space == "3d" || space == "image", "space", space);
     return OkStatus();
   }
 };
