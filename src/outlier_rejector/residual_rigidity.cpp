@@ -21,6 +21,39 @@ namespace vo {
 namespace internal {
 namespace {
 
+// A point's error e and its covariance C in the test's space. In 3-D (Doc
+// 6.5 p.30) e = Q - R P - T with C = Sigma_Q + R Sigma_P R^T. In the image
+// (not in the seeds, session 25) the same error as (uL, vL, uR) pixels: Q's
+// projection minus that of X = R P + T. Depth is 1 / disparity, so a
+// Gaussian pixel error is a skewed 3-D one (the far tail longer, more so for
+// the farther P of a forward step) and a 3-D test removes more of one side of
+// the scale error than of the other. Each covariance is carried to pixels
+// with the projection's Jacobian at its own point; Jx (at X) also carries the
+// fit's share.
+struct PointError {
+  Eigen::Vector3d e;
+  Eigen::Matrix3d C;
+  bool in_image = false;
+  Eigen::Matrix3d Jx;  ///< d (uL, vL, uR) / d X, set when in_image
+};
+
+PointError ErrorOf(const StereoFeature& P, const StereoFeature& Q, const Eigen::Vector3d& X,
+                   const Eigen::Matrix3d& R, bool in_image, const StereoCamera* camera) {
+  PointError pe;
+  if (!in_image) {
+    pe.e = Q.p_cam - X;  // Doc 6.5 p.30: Q - R P - T
+    pe.C = Q.covariance + R * P.covariance * R.transpose();
+    return pe;
+  }
+  pe.in_image = true;
+  pe.Jx = StereoProjectJacobian(*camera, X).topRows<3>();
+  const Eigen::Matrix3d Jq = StereoProjectJacobian(*camera, Q.p_cam).topRows<3>();
+  pe.e = StereoProject(*camera, Q.p_cam).head<3>() - StereoProject(*camera, X).head<3>();
+  pe.C = Jq * Q.covariance * Jq.transpose() +
+         pe.Jx * R * P.covariance * R.transpose() * pe.Jx.transpose();
+  return pe;
+}
+
 class ResidualRigidityRejector final : public OutlierRejector {
  public:
   explicit ResidualRigidityRejector(const ResidualRigidityOptions& options) : options_(options) {}
@@ -51,6 +84,9 @@ Status ResidualRigidityRejector::DoReject(const RejectionInput& input,
   int alive = 0;
   for (std::uint8_t f : *inlier) alive += f ? 1 : 0;
 
+  const bool image = options_.space == "image" && input.camera != nullptr;
+  const StereoCamera* camera = input.camera;
+
   std::vector<std::pair<double, int>> scored;  // (score, index) of every judged point
   for (std::size_t i = 0; i < prev.size(); ++i) {
     if (!(*inlier)[i]) continue;
@@ -63,32 +99,9 @@ Status ResidualRigidityRejector::DoReject(const RejectionInput& input,
       continue;
     }
     const Eigen::Vector3d X = T_curr_prev * P.p_cam;  // R P + T
-    // de/d delta for T_prev_curr_true = T_prev_curr Exp(delta):
-    // T_curr_prev_true P ~ X + [X]x phi - rho, so the 3-D error changes by
-    // -[X]x phi + rho.
-    Eigen::Matrix<double, 3, 6> J;
-    J.leftCols<3>() = -Skew(X);
-    J.rightCols<3>().setIdentity();
-    Eigen::Vector3d e;
-    Eigen::Matrix3d C;
-    if (options_.space == "image" && input.camera != nullptr && X.z() > 0.0 && Q.p_cam.z() > 0.0) {
-      // The same error measured where the noise is (not in the seeds,
-      // session 25): (uL, vL, uR) of Q against the projection of R P + T.
-      // Depth is 1 / disparity, so a Gaussian pixel error is a skewed 3-D one
-      // (the far tail longer, more so for the farther P of a forward step);
-      // a 3-D test then removes more of one side of the scale error than of
-      // the other. Each covariance is carried to pixels with the projection's
-      // Jacobian at its own point, and so is the fit's share.
-      const Eigen::Matrix3d Jx = StereoProjectJacobian(*input.camera, X).topRows<3>();
-      const Eigen::Matrix3d Jq = StereoProjectJacobian(*input.camera, Q.p_cam).topRows<3>();
-      e = StereoProject(*input.camera, Q.p_cam).head<3>() -
-          StereoProject(*input.camera, X).head<3>();
-      C = Jq * Q.covariance * Jq.transpose() + Jx * R * P.covariance * R.transpose() * Jx.transpose();
-      J = Jx * J;
-    } else {
-      e = Q.p_cam - X;  // Doc 6.5 p.30: Q - R P - T
-      C = Q.covariance + R * P.covariance * R.transpose();
-    }
+    const PointError pe = ErrorOf(P, Q, X, R, image && X.z() > 0.0 && Q.p_cam.z() > 0.0, camera);
+    const Eigen::Vector3d& e = pe.e;
+    const Eigen::Matrix3d& C = pe.C;
     Eigen::LLT<Eigen::Matrix3d> llt(C);
     if (llt.info() != Eigen::Success) {
       (*inlier)[i] = 0;
@@ -97,6 +110,13 @@ Status ResidualRigidityRejector::DoReject(const RejectionInput& input,
     }
     Eigen::Matrix3d Cr = C;
     if (subtract) {
+      // de/d delta for T_prev_curr_true = T_prev_curr Exp(delta):
+      // T_curr_prev_true P ~ X + [X]x phi - rho, so the 3-D error changes by
+      // -[X]x phi + rho (in pixels: that change through the projection).
+      Eigen::Matrix<double, 3, 6> J;
+      J.leftCols<3>() = -Skew(X);
+      J.rightCols<3>().setIdentity();
+      if (pe.in_image) J = pe.Jx * J;
       const Eigen::Matrix3d M = J * fit_covariance * J.transpose();
       // Clamp in the metric of C: eigenvalues of L^-1 (C - M) L^-T >= fraction.
       const Eigen::Matrix3d L = llt.matrixL();

@@ -675,6 +675,7 @@ void Pipeline::Impl::Succeed(MotionResult* result) {
   result->covariance_valid = w.estimate.covariance_valid;
   result->num_inliers = CountInliers(w.inlier);
   result->inlier_track_ids.clear();
+  result->inlier_track_ids.reserve(static_cast<std::size_t>(result->num_inliers));
   // The current features take their previous feature's id when the head
   // commits (after the fit), so the id is read from P.
   for (std::size_t i = 0; i < w.inlier.size() && i < w.P.size(); ++i) {
