@@ -30,6 +30,18 @@ pipeline:
   # town_nuisance seeds 1-3; wrong successes at stops there: best 23/21/24 ->
   # 10/7/4, johansson 21/22/25 -> 3/5/4, jpl 19/17/19 -> 4/5/3.
   stationary_gate: 40
+  # blur_floor (issue 16, session 26; not in the seeds): a frame pair whose
+  # left images differ in sharpness (gain-normalised gradient energy, per
+  # axis, ratio r >= 2) gets (0.7 (r - 1))^2 px^2 more variance on every
+  # current observation along that axis (pipeline.h, pipeline/blur_floor.h):
+  # a corner found in a blurred image is not where the sharp image has it,
+  # and the fit absorbs much of that error. StreamFaults room sequence, one
+  # frame blurred (box 5 / 7 / 11 / 15 px, Gaussian 1-3 px), best's squared
+  # Mahalanobis distance of the two pairs' errors 1-84 -> 0.9-43 (one pair
+  # above chi^2_6 at 0.99), 0.35 and 1.0 tried (docs/results.md "Session 26").
+  # No frame of the 300-frame battery (seeds 1-3) nor of kitti-06 reaches
+  # r = 2: byte-identical.
+  blur_floor: 0.7
   # world_scale_sigma as in best.yaml (issue 16, session 17; covariance_world
   # only, every trajectory byte-identical): 20 seeds of drive, mean world NEES
   # at frames 100/200/300, 2 DN 5.72/6.16/6.39, 5 DN 4.91/6.41/7.08 (band of

@@ -49,6 +49,14 @@ struct PipelineOptions {
   /// reject/refit loop); the earlier fit and its inliers are kept and the
   /// stage summary says so. 0 disables (the seeds' loop). >= 0.
   double refit_guard = 0.0;
+  /// Re-judging refits (issue 12, session 26; not in the seeds): each round
+  /// of the kAfterFit rejectors judges every match the fit started from
+  /// around the latest fit, instead of only the previous round's survivors,
+  /// so a match removed around the frame's first (biased) fit can return;
+  /// the loop ends when a round keeps the same matches as the round before,
+  /// or after max_refits rounds. false: the seeds' shrinking loop (Doc 6.5
+  /// p.30).
+  bool refit_rejudge = false;
   /// Motion used when a frame fails: "constant_velocity" (the last good
   /// motion), "identity", or "prior" (the frame's prior when valid, else
   /// constant velocity).
@@ -107,6 +115,15 @@ struct PipelineOptions {
   /// 5-7 mm of translation looking significant (lambda > 80 against a gate of
   /// 40) while the car stood (docs/results.md "Session 11").
   std::string stationary_points = "fit";
+  /// Pixel-covariance floor of a frame pair whose sharpness differs (issue
+  /// 16, session 26; not in the seeds): per image axis, r = the ratio of the
+  /// two left images' gain-normalised gradient energies (larger over
+  /// smaller); where r >= 2 every current observation gets
+  /// (blur_floor * (r - 1))^2 px^2 more variance on that axis, common to its
+  /// left and right pixel (pipeline/blur_floor.h for the measurements).
+  /// Clean and uniformly blurred sequences stay under r = 1.5: unchanged.
+  /// MotionResult::blur_floor_px reports it. 0 disables. [0, 10].
+  double blur_floor = 0.0;
   /// Model error of MotionResult::world_covariance (issue 16, not in the
   /// seeds): the standard deviation of one relative scale error shared by
   /// every translation of the run (calibrated baseline and focal length, a
@@ -132,6 +149,7 @@ struct PipelineOptions {
     v("min_inliers", min_inliers);
     v("max_refits", max_refits);
     v("refit_guard", refit_guard);
+    v("refit_rejudge", refit_rejudge);
     v("fallback", fallback);
     v("prediction", prediction);
     v("model_refinement", model_refinement);
@@ -145,6 +163,7 @@ struct PipelineOptions {
     v("max_retracks", max_retracks);
     v("stationary_gate", stationary_gate);
     v("stationary_points", stationary_points);
+    v("blur_floor", blur_floor);
     v("world_scale_sigma", world_scale_sigma);
     v("world_rotation_sigma", world_rotation_sigma);
     v("threads", threads);

@@ -161,6 +161,10 @@ struct MotionResult {
   /// The fitted translation could not be told from none (PipelineOptions::
   /// stationary_gate): T_prev_curr has the fitted rotation and no translation.
   bool stationary = false;
+  /// The largest per-axis pixel sigma added to this frame's current
+  /// observations because the two frames' sharpness differed
+  /// (PipelineOptions::blur_floor); 0: none added.
+  double blur_floor_px = 0.0;
   double total_ms = 0.0;
   std::vector<StageSummary> stages;
   /// Back end (refiner.h): the window poses it refined on this frame, oldest

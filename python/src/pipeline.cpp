@@ -145,6 +145,9 @@ T_world_curr is the pose in the first frame's camera frame.)doc")
           "the motion hypothesis whose tracking won: 'prior', 'constant_velocity', "
           "'image_motion' or 'zero_motion'")
       .def_readonly("hypotheses_tried", &MotionResult::hypotheses_tried, "0 on a first frame")
+      .def_readonly("blur_floor_px", &MotionResult::blur_floor_px,
+                    "largest per-axis pixel sigma added for a sharpness change between the "
+                    "frames (pipeline blur_floor); 0: none")
       .def_readonly("stationary", &MotionResult::stationary,
                     "True: the fitted translation could not be told from none (pipeline "
                     "stationary_gate); T_prev_curr keeps the rotation, translation zero")

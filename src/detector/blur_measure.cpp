@@ -1,6 +1,7 @@
 // Copyright (c) 2026 The vo authors. BSD-3-Clause.
 #include "detector/blur_measure.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -98,6 +99,40 @@ std::vector<double> BlurRatios(const std::vector<cv::Mat>& pyramid) {
     q.push_back(s[l] > 0.0 ? std::sqrt(s[l + 1] / s[l]) : 2.0);
   }
   return q;
+}
+
+AxisSharpness MeasureAxisSharpness(const cv::Mat& gray8) {
+  AxisSharpness out;
+  if (gray8.empty() || gray8.type() != CV_8UC1 || gray8.rows < 3 || gray8.cols < 3) return out;
+  std::int64_t sx = 0, sy = 0, sum = 0, sum2 = 0;  // integer sums, as above
+  long n = 0;
+  for (int y = 0; y + 1 < gray8.rows; y += 4) {
+    const std::uint8_t* r0 = gray8.ptr<std::uint8_t>(y);
+    const std::uint8_t* r1 = gray8.ptr<std::uint8_t>(y + 1);
+    std::int64_t rx = 0, ry = 0, rs = 0, rs2 = 0;
+    for (int x = 0; x + 1 < gray8.cols; ++x) {
+      const int dx = r0[x + 1] - r0[x], dy = r1[x] - r0[x];
+      rx += dx * dx;
+      ry += dy * dy;
+      rs += r0[x];
+      rs2 += r0[x] * r0[x];
+    }
+    sx += rx;
+    sy += ry;
+    sum += rs;
+    sum2 += rs2;
+    n += gray8.cols - 1;
+  }
+  if (n == 0) return out;
+  const double sigma = EstimateNoiseSigma(gray8);
+  const double noise = sigma * sigma;
+  const double dn = static_cast<double>(n);
+  const double mean = static_cast<double>(sum) / dn;
+  const double var = static_cast<double>(sum2) / dn - mean * mean - noise;
+  if (!(var > 0.0)) return out;
+  out.x = std::max(0.0, static_cast<double>(sx) / dn - 2.0 * noise) / var;
+  out.y = std::max(0.0, static_cast<double>(sy) / dn - 2.0 * noise) / var;
+  return out;
 }
 
 }  // namespace internal

@@ -51,5 +51,18 @@ std::vector<double> SignalGradientEnergy(const std::vector<cv::Mat>& pyramid);
 /// signal left (S_L == 0) reports 2 (the value of a fully oversampled image).
 std::vector<double> BlurRatios(const std::vector<cv::Mat>& pyramid);
 
+/// Per-axis sharpness of an 8-bit image for comparing two frames of one
+/// sequence (pipeline blur_floor, issue 16): the mean squared first
+/// difference along x and along y over every 4th row pair, each with the
+/// noise's share (2 sigma^2, sigma from EstimateNoiseSigma) removed, divided
+/// by the image's noise-corrected grey-level variance so that a gain change
+/// cancels. Both 0 when the image has no variance left (or is smaller than
+/// 3x3).
+struct AxisSharpness {
+  double x = 0.0;
+  double y = 0.0;
+};
+AxisSharpness MeasureAxisSharpness(const cv::Mat& gray8);
+
 }  // namespace internal
 }  // namespace vo

@@ -179,7 +179,7 @@ Status FrameStatsWriter::WriteHeader() {
   for (const auto& s : stages_) {
     h += "," + CsvQuote(s + "_ms") + "," + CsvQuote(s + "_in") + "," + CsvQuote(s + "_out");
   }
-  h += ",other_ms,total_ms,cov_rx,cov_ry,cov_rz,cov_tx,cov_ty,cov_tz,prior_m,slip,stationary";
+  h += ",other_ms,total_ms,cov_rx,cov_ry,cov_rz,cov_tx,cov_ty,cov_tz,prior_m,slip,stationary,blur_floor_px";
   if (std::fprintf(file_, "%s\n", h.c_str()) < 0) return DataLossError(path_ + ": write failed");
   header_written_ = true;
   return OkStatus();
@@ -232,6 +232,7 @@ Status FrameStatsWriter::Append(const MotionResult& r, const MotionPrior* prior)
                     ? Num(1.0 - r.T_prev_curr.translation().norm() / prior_m)
                     : "");
   row += std::string(",") + (r.stationary ? "1" : "0");
+  row += "," + Num(r.blur_floor_px);
   if (std::fprintf(file_, "%s\n", row.c_str()) < 0 || std::fflush(file_) != 0) {
     return DataLossError(path_ + ": write failed");
   }

@@ -112,9 +112,14 @@ Status FitWithRefits(const std::vector<std::unique_ptr<MotionSolver>>& solvers,
   // Step 8 (rigidity #2, Doc 6.5 p.30): reject on residuals, then refit.
   std::vector<std::uint8_t>& inlier = *problem.inlier;
   std::vector<std::uint8_t> before_rejection;
+  // FitLoopOptions::rejudge: every round judges the matches the fit started
+  // from, so a match removed around an early fit can come back.
+  const std::vector<std::uint8_t> candidates =
+      options.rejudge ? inlier : std::vector<std::uint8_t>();
   for (int refit = 0; refit < options.max_refits; ++refit) {
     bool changed = false;
-    if (options.refit_guard > 0.0) before_rejection = inlier;
+    if (options.refit_guard > 0.0 || options.rejudge) before_rejection = inlier;
+    if (options.rejudge) inlier = candidates;
     RejectionInput rin;
     rin.prev = problem.P;
     rin.curr = problem.Q;
@@ -128,6 +133,7 @@ Status FitWithRefits(const std::vector<std::unique_ptr<MotionSolver>>& solvers,
           [&] { return r->Reject(rin, &inlier); }, [&] { return CountInliers(inlier); }));
       changed = changed || CountInliers(inlier) != before;
     }
+    if (options.rejudge) changed = inlier != before_rejection;
     if (!changed) break;
     const MotionEstimate last = *estimate;
     VO_RETURN_IF_ERROR(SolveChain(solvers, problem, estimate, summaries, &last));

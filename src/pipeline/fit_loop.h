@@ -48,6 +48,11 @@ struct FitLoopOptions {
   /// whose motion left that fit's 95 % region (chi^2_6 12.59), is undone: the
   /// earlier fit and its inliers stay, and the loop ends. 0: off.
   double refit_guard = 0.0;
+  /// PipelineOptions::refit_rejudge: each round's kAfterFit rejectors start
+  /// again from the inliers the fit started with (not from the last round's
+  /// survivors); the loop ends when a round keeps the same set as the one
+  /// before it, or after max_refits rounds.
+  bool rejudge = false;
 };
 
 /// Solve, then reject on residuals and refit while the inliers change.

@@ -5,6 +5,7 @@
 #include <limits>
 #include <utility>
 
+#include "pipeline/blur_floor.h"
 #include "pipeline/observation_shift.h"
 #include "pipeline/stage_call.h"
 #include "vo/geometry/so3.h"
@@ -43,6 +44,7 @@ void HeadFrontEnd::BeginFrame(const StereoFrame& frame) {
       BuildPyramid(frame.right, pyramid_levels, &curr.right_pyramid);
     }
   });
+  if (measure_sharpness) curr_sharpness_ = MeasureAxisSharpness(frame.left);
   corr_.clear();
 }
 
@@ -54,6 +56,8 @@ void HeadFrontEnd::Reset() {
   tracker->Reset();
   for (auto& r : rejectors) r->Reset();
   next_track_id_ = 0;
+  prev_sharpness_ = curr_sharpness_ = AxisSharpness();
+  blur_floor_px_.setZero();
   corr_.clear();
 }
 
@@ -135,8 +139,17 @@ void HeadFrontEnd::Attempt(const TrackingInput& input, const PipelineOptions& op
     KeepMatches(tout, options, out);
   }
   Correspondences& c = out->c;
+  AddBlurFloor(options.blur_floor, &c);
   c.inlier.assign(c.matches.size(), 1);
   if (out->status.ok()) RejectBeforeFit(out);
+}
+
+void HeadFrontEnd::AddBlurFloor(double gain, Correspondences* c) {
+  blur_floor_px_ = measure_sharpness ? BlurFloorSigma(prev_sharpness_, curr_sharpness_, gain)
+                                     : Eigen::Vector2d::Zero();
+  if (blur_floor_px_.isZero()) return;
+  const Eigen::Matrix2d S = blur_floor_px_.cwiseAbs2().asDiagonal();
+  for (StereoFeature& q : c->Q) AddCommonShiftCovariance(S, camera, &q);
 }
 
 void HeadFrontEnd::RematchTracked(const TrackingOutput& tout, const PipelineOptions& options,
@@ -176,16 +189,7 @@ void HeadFrontEnd::RematchTracked(const TrackingOutput& tout, const PipelineOpti
       // e_t; the stereo matcher only knows its disparity error. Added to Q
       // for this motion only: as next frame's P the point is re-anchored at
       // the tracked pixel, so curr.stereo keeps the stereo covariance.
-      const Eigen::Matrix2d& St = f.covariance;
-      const double z = q.p_cam.z();
-      if (St.allFinite() && z > 0.0) {
-        Eigen::Matrix<double, 3, 2> J = Eigen::Matrix<double, 3, 2>::Zero();
-        J(0, 0) = z / camera.fx;
-        J(1, 1) = z / camera.fy;
-        q.covariance += J * St * J.transpose();
-        q.left.covariance += St;
-        q.right.covariance += St;
-      }
+      AddCommonShiftCovariance(f.covariance, camera, &q);
     }
     c.Q.push_back(q);
   }

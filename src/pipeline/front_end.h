@@ -13,6 +13,9 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
+
+#include "detector/blur_measure.h"
 #include "vo/camera.h"
 #include "vo/detector.h"
 #include "vo/frame_state.h"
@@ -61,6 +64,8 @@ class HeadFrontEnd {
   const TaskRunner* tasks = nullptr;
   FrameState prev;
   FrameState curr;
+  /// Measure each left image's sharpness in BeginFrame (blur_floor > 0).
+  bool measure_sharpness = false;
 
   /// Sets the pyramid depth from the stages' needs.
   void FinishSetup();
@@ -87,7 +92,13 @@ class HeadFrontEnd {
   /// track into its current observation. `motion` is in this head's frame.
   void RefineModel(const std::vector<std::uint8_t>& inlier, const MotionEstimate& motion);
   /// The current frame becomes the previous one (swap, no copy).
-  void EndFrame() { std::swap(prev, curr); }
+  void EndFrame() {
+    std::swap(prev, curr);
+    std::swap(prev_sharpness_, curr_sharpness_);
+  }
+  /// Per-axis pixel sigma the last Attempt added to its current observations
+  /// (PipelineOptions::blur_floor; zero: none).
+  const Eigen::Vector2d& blur_floor_px() const { return blur_floor_px_; }
   void Reset();
 
  private:
@@ -97,8 +108,11 @@ class HeadFrontEnd {
                       TrackAttempt* out);
   void KeepMatches(const TrackingOutput& tout, const PipelineOptions& options, TrackAttempt* out);
   void RejectBeforeFit(TrackAttempt* out);
+  void AddBlurFloor(double gain, Correspondences* c);
 
   std::int64_t next_track_id_ = 0;
+  AxisSharpness prev_sharpness_, curr_sharpness_;
+  Eigen::Vector2d blur_floor_px_ = Eigen::Vector2d::Zero();
   Correspondences corr_;
   std::vector<StereoFeature> fresh_matched_;  // scratch
 };

@@ -23,5 +23,17 @@ bool ShiftRightObservation(const Eigen::Vector2d& dr, StereoFeature* q) {
   return true;
 }
 
+void AddCommonShiftCovariance(const Eigen::Matrix2d& S, const StereoCamera& camera,
+                              StereoFeature* q) {
+  const double z = q->p_cam.z();
+  if (!S.allFinite() || !(z > 0.0)) return;
+  Eigen::Matrix<double, 3, 2> J = Eigen::Matrix<double, 3, 2>::Zero();
+  J(0, 0) = z / camera.fx;
+  J(1, 1) = z / camera.fy;
+  q->covariance += J * S * J.transpose();
+  q->left.covariance += S;
+  q->right.covariance += S;
+}
+
 }  // namespace internal
 }  // namespace vo

@@ -2,7 +2,8 @@
 //
 // A tracker's sub-pixel corrections of a current stereo feature
 // (TrackingOutput::curr_offset / curr_right_offset) applied to it, on a
-// rectified pinhole pair. Used by the front end when it keeps a match.
+// rectified pinhole pair, and the covariance of such a shift when it is not
+// known. Used by the front end when it keeps a match.
 #pragma once
 
 #include <Eigen/Core>
@@ -25,6 +26,13 @@ void ShiftObservation(const Eigen::Vector2d& o, const StereoCamera& camera, Ster
 /// or the new disparity is not positive (the disparity then stays the
 /// left's shift).
 bool ShiftRightObservation(const Eigen::Vector2d& dr, StereoFeature* q);
+
+/// An unknown shift of covariance S (px^2) common to both observations (the
+/// right match follows the content at the left pixel, so the disparity is
+/// kept): S joins each observation's covariance and moves the point sideways
+/// by Z/f per pixel. Nothing when S or the depth is not finite and positive.
+void AddCommonShiftCovariance(const Eigen::Matrix2d& S, const StereoCamera& camera,
+                              StereoFeature* q);
 
 }  // namespace internal
 }  // namespace vo

@@ -44,6 +44,7 @@ Status PipelineOptions::Validate() const {
               "stationary_points", stationary_points);
   VO_VALIDATE(world_scale_sigma >= 0.0 && world_scale_sigma < 0.5, "world_scale_sigma",
               world_scale_sigma);
+  VO_VALIDATE(blur_floor >= 0.0 && blur_floor <= 10.0, "blur_floor", blur_floor);
   VO_VALIDATE(world_rotation_sigma >= 0.0 && world_rotation_sigma < 0.01,
               "world_rotation_sigma", world_rotation_sigma);
   VO_VALIDATE(threads >= 1 && threads <= 64, "threads", threads);
@@ -384,6 +385,7 @@ Status Pipeline::Impl::Acquire(const MotionPrior& prior, MotionResult* result) {
   }
   result->hypotheses_tried = static_cast<int>(w.hypotheses.size());
   result->prediction_inliers = std::max(0, w.best_inliers);
+  result->blur_floor_px = heads.front().blur_floor_px().maxCoeff();
   return OkStatus();
 }
 
@@ -433,6 +435,7 @@ Status Pipeline::Impl::Fit(const MotionPrior& prior, std::vector<StageSummary>* 
   internal::FitLoopOptions loop;
   loop.max_refits = options.max_refits;
   loop.refit_guard = options.refit_guard;
+  loop.rejudge = options.refit_rejudge;
   VO_RETURN_IF_ERROR(internal::FitWithRefits(solvers, heads.front().rejectors, loop, fp,
                                              &w.estimate, summaries));
   const int after = CountInliers(w.inlier);
@@ -1040,6 +1043,7 @@ StatusOr<Pipeline> PipelineBuilder::Build() {
       impl->heads.push_back(std::move(h));
     }
   }
+  for (internal::HeadFrontEnd& h : impl->heads) h.measure_sharpness = s.options.blur_floor > 0.0;
   impl->ShareTaskRunner(MakeTaskRunner(s.options.threads));
   state_ = std::make_unique<State>();
   return Pipeline(std::move(impl));

@@ -132,9 +132,11 @@ TEST(FrameStats, WritesHeaderAndRows) {
   r.stages.pop_back();
   r.T_prev_curr.translation() = Eigen::Vector3d(0, 0, 0.075);
   r.stationary = true;  // the column says so (the pose is not checked here)
+  r.blur_floor_px = 2.5;
   ASSERT_TRUE((*w)->Append(r, &prior).ok());
   r.success = false;
   r.stationary = false;
+  r.blur_floor_px = 0.0;
   ASSERT_TRUE((*w)->Append(r, &prior).ok());
   ASSERT_TRUE((*w)->Close().ok());
   std::ifstream in(p);
@@ -148,15 +150,15 @@ TEST(FrameStats, WritesHeaderAndRows) {
             "frame,success,failure_reason,fallback,features,matches,inliers,prediction,hypotheses,"
             "prediction_inliers,detector_ms,"
             "detector_in,detector_out,motion_solver_ms,motion_solver_in,motion_solver_out,"
-            "other_ms,total_ms,cov_rx,cov_ry,cov_rz,cov_tx,cov_ty,cov_tz,prior_m,slip,stationary");
+            "other_ms,total_ms,cov_rx,cov_ry,cov_rz,cov_tx,cov_ty,cov_tz,prior_m,slip,stationary,blur_floor_px");
   EXPECT_EQ(row1,
             "1,1,,,300,200,150,,0,0,3,0,300,2,200,150,0,12.5,0.0001,0.0001,0.0001,0.0001,0.0001,0.0001,"
-            ",,0");
+            ",,0,0");
   EXPECT_EQ(row2,
             "2,0,\"too few matches, 3 < 6\",constant_velocity,300,200,150,,0,0,3,0,300,2,200,150,1.5,12.5,"
-            ",,,,,,,,0");
-  EXPECT_EQ(row3, "3,1,,,300,200,150,,0,0,3,0,300,2,200,150,0,12.5,,,,,,,0.1,0.25,1");
-  EXPECT_EQ(row4, "3,0,,,300,200,150,,0,0,3,0,300,2,200,150,0,12.5,,,,,,,0.1,,0");
+            ",,,,,,,,0,0");
+  EXPECT_EQ(row3, "3,1,,,300,200,150,,0,0,3,0,300,2,200,150,0,12.5,,,,,,,0.1,0.25,1,2.5");
+  EXPECT_EQ(row4, "3,0,,,300,200,150,,0,0,3,0,300,2,200,150,0,12.5,,,,,,,0.1,,0,0");
   fs::remove(p);
 }
 

@@ -96,6 +96,24 @@ class DropOne final : public OutlierRejector {
   int times_;
 };
 
+// Keeps the inliers whose index is below 5 + the fitted translation x (m):
+// which points pass depends on the motion they are judged around.
+class KeepBelowFitX final : public OutlierRejector {
+ public:
+  std::string name() const override { return "keep_below_fit_x"; }
+  RejectorPhase phase() const override { return RejectorPhase::kAfterFit; }
+  void WriteOptions(cv::FileStorage*) const override {}
+
+ private:
+  Status DoReject(const RejectionInput& in, std::vector<std::uint8_t>* inlier) override {
+    const double limit = 5.0 + in.motion->T_prev_curr.translation().x();
+    for (std::size_t i = 0; i < inlier->size(); ++i) {
+      if (static_cast<double>(i) >= limit) (*inlier)[i] = 0;
+    }
+    return OkStatus();
+  }
+};
+
 struct Fixture {
   std::vector<StereoFeature> P = std::vector<StereoFeature>(10), Q = std::vector<StereoFeature>(10);
   std::vector<std::uint8_t> inlier = std::vector<std::uint8_t>(10, 1);
@@ -217,6 +235,29 @@ TEST(FitLoop, TheRefitGuardKeepsNormalRefits) {
   const GuardRun under = RunGuarded({{10, {0.0, 0.01}}, {9, {1.0, 0.022}}, {8, {1.0, 0.022}},
                                      {7, {1.0, 0.022}}}, 5.0);
   EXPECT_EQ(Count(under.inlier), 7);
+}
+
+// FitLoopOptions::rejudge: the first fit (10 points, x 0) keeps points 0-4;
+// their refit moves to x 3, around which points 0-7 pass. The seeds' loop
+// only judges the survivors again and stops at 5; re-judging brings 5-7 back
+// and stops when a round keeps the set it started from (8 points).
+TEST(FitLoop, RejudgingLetsAPointRemovedAroundTheFirstFitReturn) {
+  for (const bool rejudge : {false, true}) {
+    Fixture f;
+    std::vector<std::unique_ptr<MotionSolver>> solvers;
+    solvers.emplace_back(new ScriptedSolver({{10, {0.0, 0.01}}, {5, {3.0, 0.02}}, {8, {3.0, 0.01}}}));
+    std::vector<std::unique_ptr<OutlierRejector>> rejectors;
+    rejectors.emplace_back(new KeepBelowFitX());
+    FitLoopOptions o;
+    o.max_refits = 8;
+    o.rejudge = rejudge;
+    MotionEstimate e;
+    std::vector<StageSummary> summaries;
+    ASSERT_TRUE(FitWithRefits(solvers, rejectors, o, f.Problem(), &e, &summaries).ok());
+    EXPECT_EQ(Count(f.inlier), rejudge ? 8 : 5) << rejudge;
+    EXPECT_EQ(e.num_inliers, rejudge ? 8 : 5) << rejudge;
+    for (int i = 0; i < 10; ++i) EXPECT_EQ(f.inlier[i], i < (rejudge ? 8 : 5) ? 1 : 0) << i;
+  }
 }
 
 }  // namespace

@@ -116,6 +116,7 @@ def test_motion_result_fields(kitti06):
     ids = r.inlier_track_ids
     assert ids.dtype == np.int64 and ids.size == r.inliers and np.unique(ids).size == ids.size
     assert r.T_prev_curr.shape == (4, 4) and r.T_prev_curr.dtype == np.float64
+    assert r.blur_floor_px == 0.0  # two equally sharp frames (pipeline blur_floor)
     assert r.covariance.shape == (6, 6) and r.covariance_valid
     np.testing.assert_array_equal(first.world_covariance, np.zeros((6, 6)))
     # One motion from the first frame: its own covariance plus best.yaml's
@@ -181,7 +182,7 @@ def test_run_with_the_platform_prior(tmp_path):
                      noise=2.0, prior="scenario", prior_sigma_t=0.2)
     assert summary["frames"] == 6 and summary["failed"] == 0
     header = (tmp_path / "prior" / "stats.csv").read_text().splitlines()[0].split(",")
-    assert header[-3:] == ["prior_m", "slip", "stationary"]
+    assert header[-4:] == ["prior_m", "slip", "stationary", "blur_floor_px"]
     assert (tmp_path / "prior" / "prior_kitti.txt").exists()
     assert "prior_sigma_t: 0.2" not in (tmp_path / "prior" / "config.yaml").read_text()
     with pytest.raises(ValueError, match="prior_frame needs prior"):

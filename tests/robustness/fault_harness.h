@@ -14,6 +14,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "vo/config.h"
+#include "vo/geometry/so3.h"
 #include "vo/pipeline.h"
 
 namespace vo {
@@ -64,6 +65,23 @@ inline double RotationDeg(const Eigen::Matrix3d& R) {
 }
 
 inline double CovTrace(const MotionResult& r) { return r.covariance.trace(); }
+
+/// The squared Mahalanobis distance of frame i's motion error (against the
+/// samples' ground truth) under its own covariance; chi^2_6 if calibrated.
+inline double SquaredMahalanobisError(const RunResult& run, const std::vector<Sample>& s,
+                                      int i) {
+  const MotionResult& r = run.results.at(static_cast<std::size_t>(i));
+  const Eigen::Isometry3d gt = s.at(static_cast<std::size_t>(i - 1)).T_world_cam.inverse() *
+                               s.at(static_cast<std::size_t>(i)).T_world_cam;
+  const Vector6d e = RightPerturbationError(r.T_prev_curr, gt);
+  return e.dot(r.covariance.ldlt().solve(e));
+}
+
+/// The presets whose configs set pipeline blur_floor (jpl keeps the seeds'
+/// covariance, jpl.yaml).
+inline bool HasBlurFloor(const std::string& preset) {
+  return preset == "best" || preset == "johansson";
+}
 
 /// Runs `samples` through a fresh pipeline; every Process() must return OK.
 inline RunResult Run(Pipeline* p, const std::vector<Sample>& samples) {

@@ -4,6 +4,7 @@
 // /work/shared/data/kitti-06-000-050, or $VO_DATA_DIR/kitti-06-000-050): the
 // same contract as stream_faults_test.cpp, bounded by the clean run's error
 // plus an allowance per case (docs/robustness.md).
+#include <cstdio>
 #include <cstdlib>
 #include <map>
 
@@ -191,6 +192,15 @@ TEST(KittiFaults, MotionBlur) {
     RunResult r = RunPreset(preset, s, "blur");
     ExpectReported(r, s, kFault, "blur/" + preset);
     Check(r, preset, kFault, 0.5, 1.0, "blur");
+    // With blur_floor a blurred pair that succeeds covers its own error
+    // (stream_faults_test.cpp BlurredPairCoversItsError on the room world).
+    for (int i : {kFault, kFault + 1}) {
+      if (!HasBlurFloor(preset) || !r.results.at(static_cast<std::size_t>(i)).success) continue;
+      const double d2 = SquaredMahalanobisError(r, s, i);
+      std::printf("[blur/%s]   frame %d: floor %.2f px, squared Mahalanobis distance %.1f\n",
+                  preset.c_str(), i, r.results[static_cast<std::size_t>(i)].blur_floor_px, d2);
+      EXPECT_LE(d2, 22.46) << preset << " frame " << i << " (chi^2_6 at 0.999)";
+    }
   }
 }
 

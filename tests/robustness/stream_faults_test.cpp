@@ -97,6 +97,47 @@ void ExpectReported(const RunResult& run, const std::vector<Sample>& s, int i,
   EXPECT_GT(CovTrace(r), good) << label << " frame " << i << " succeeded with a confident covariance";
 }
 
+// A sharp frame matched to a blurred one errs along the blur by more than
+// either image's noise, and the fit absorbs much of it (its residuals stay
+// small): the pipeline's blur_floor (pipeline/blur_floor.h) must make such a
+// pair's covariance cover its error. Without it (blur_floor 0) best's pairs
+// were 24-84 in squared Mahalanobis distance (box 7 / 15 px, Gaussian 1.5 px);
+// with 0.7, 0.9-8.9. jpl's covariance is the seeds' own (jpl.yaml), off here.
+TEST(StreamFaults, BlurredPairCoversItsError) {
+  struct Blur {
+    const char* label;
+    int box;         // horizontal box length, px (0: none)
+    double gauss;    // Gaussian sigma, px (0: none)
+  };
+  const Blur blurs[] = {{"box7", 7, 0.0}, {"box15", 15, 0.0}, {"gauss1.5", 0, 1.5}};
+  for (const std::string& preset : Presets()) {
+    if (!HasBlurFloor(preset)) continue;
+    for (const Blur& b : blurs) {
+      auto s = CleanCopy();
+      if (b.box > 0) MotionBlur(&s[kFault].frame, b.box);
+      if (b.gauss > 0.0) {
+        cv::GaussianBlur(s[kFault].frame.left, s[kFault].frame.left, cv::Size(0, 0), b.gauss);
+        cv::GaussianBlur(s[kFault].frame.right, s[kFault].frame.right, cv::Size(0, 0), b.gauss);
+      }
+      const std::string label = std::string(b.label) + "/" + preset;
+      RunResult r = RunPreset(preset, s, label);
+      ASSERT_EQ(r.results.size(), s.size()) << label;
+      for (int i : {kFault, kFault + 1}) {
+        const MotionResult& f = r.results[static_cast<std::size_t>(i)];
+        if (!f.success) continue;  // a reported failure is honest too
+        EXPECT_GT(f.blur_floor_px, 0.0) << label << " frame " << i;
+        const double d2 = SquaredMahalanobisError(r, s, i);
+        std::printf("[%s]   frame %d: floor %.2f px, squared Mahalanobis distance %.1f\n",
+                    label.c_str(), i, f.blur_floor_px, d2);
+        EXPECT_LE(d2, 22.46) << label << " frame " << i << " (chi^2_6 at 0.999)";
+      }
+      // The sharp neighbours get no floor.
+      EXPECT_EQ(r.results[static_cast<std::size_t>(kFault - 1)].blur_floor_px, 0.0) << label;
+      EXPECT_EQ(r.results[static_cast<std::size_t>(kFault + 2)].blur_floor_px, 0.0) << label;
+    }
+  }
+}
+
 TEST(StreamFaults, CleanBaseline) {
   for (const auto& preset : Presets()) {
     const auto s = CleanCopy();
