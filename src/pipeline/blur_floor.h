@@ -25,8 +25,11 @@
 // Measured on the room sequence (1 DN; inliers' rms tracking error against
 // the renderer's truth, 0.47 px unblurred; r on x): box blur 7 px r 4.5,
 // 0.78 px; 15 px r 10.2, 3.3-3.6 px; Gaussian sigma 1.5 r 4.3, 0.57-1.31 px;
-// sigma 3 r 9.7-10.8, 2.4-2.7 px. blur_floor 0.35 covers each of them
-// (docs/results.md "Session 26").
+// sigma 3 r 9.7-10.8, 2.4-2.7 px. Part of that error is common to the pair's
+// matches, so a floor at the rms alone (gain ~0.35) still left the motion
+// 2-3 sigma off; best.yaml's 0.7 brings the pairs' squared Mahalanobis
+// errors from 10-84 to 0.9-8.9 (one pair of 14 at 43): docs/results.md
+// "Session 26".
 #pragma once
 
 #include <Eigen/Core>
