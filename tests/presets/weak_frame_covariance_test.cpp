@@ -20,7 +20,9 @@
 #include <opencv2/imgproc.hpp>
 
 #include "support/presets.h"
+#include "vo/geometry/so3.h"
 #include "vo/pipeline.h"
+#include "vo/sim/trajectories.h"
 #include "vo/sim/world.h"
 
 namespace vo {
@@ -129,9 +131,54 @@ TEST_P(WeakFrame, ReportsALargerCovarianceThanItsNeighbours) {
 // jpl is not here: its faithful covariance does not grow with the residuals
 // (blur: 34 inliers against 52, translation sigma x1.26, rotation x1.21; the
 // few-features frame fails), issue 16's "jpl honest option" is still open.
-// Nor is a corner onset: on the town (seed 2) best's onset frames report
-// 0.98-1.12x their neighbours' sigma while their errors are larger; open.
 INSTANTIATE_TEST_SUITE_P(Presets, WeakFrame, ::testing::Values("best", "johansson"));
+
+// A corner onset is not a weak frame for these presets (session 26): the
+// acquisition keeps its matches, and what matters is that the onset's
+// covariance covers its error. Clean town seed 2, 300-frame battery
+// (/tmp/s26/onset.py): onset frames' (|yaw-rate change| > 1 deg/frame)
+// squared Mahalanobis error mean 7.4 (best) / 7.4 (johansson) against 6.0 /
+// 6.1 on the other frames, max 11.9; rotation sigma over the median of
+// frames k-6..k-2: turn-in 1.15-1.45x, turn-out 0.77-1.00x. Seeds 1 and 3:
+// means 5.0 / 3.6 (best), max 14.7. Here the first 110 frames (onsets at 35,
+// 57, 85, 105): each within chi^2_6's 0.999 point.
+class CornerOnset : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(CornerOnset, TheOnsetsErrorIsWithinItsCovariance) {
+  const std::string preset = GetParam();
+  auto sc = sim::MakeScenario("town", 300, 2);
+  ASSERT_TRUE(sc.ok()) << sc.status().ToString();
+  auto p = testing::BuildPreset(preset, sc->camera);
+  ASSERT_TRUE(p.ok()) << p.status().ToString();
+  const sim::Poses& T = sc->T_world_cam;
+  auto yaw_rate = [&](int k) {
+    return Eigen::AngleAxisd((T[static_cast<std::size_t>(k - 1)].inverse() *
+                              T[static_cast<std::size_t>(k)]).linear()).angle() * 180.0 / M_PI;
+  };
+  int onsets = 0;
+  for (int k = 0; k < 110; ++k) {
+    StereoFrame frame;
+    ASSERT_TRUE(sim::RenderStereo(*sc->world, sc->camera, T[static_cast<std::size_t>(k)],
+                                  sim::RenderOptions(), 2 * 1000003ull + static_cast<std::uint64_t>(k),
+                                  &frame).ok());
+    frame.index = k;
+    frame.timestamp = sc->frame_interval_s * k;
+    auto r = p->Process(frame);
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+    if (k < 2 || std::abs(yaw_rate(k) - yaw_rate(k - 1)) <= 1.0) continue;
+    ++onsets;
+    ASSERT_TRUE(r->success) << preset << " onset frame " << k << ": " << r->failure_reason;
+    const Eigen::Isometry3d gt = T[static_cast<std::size_t>(k - 1)].inverse() * T[static_cast<std::size_t>(k)];
+    const Vector6d e = RightPerturbationError(r->T_prev_curr, gt);
+    const double d2 = e.dot(r->covariance.ldlt().solve(e));
+    std::printf("%s onset frame %d: yaw rate %.2f -> %.2f deg, %d inliers, squared Mahalanobis "
+                "error %.1f\n", preset.c_str(), k, yaw_rate(k - 1), yaw_rate(k), r->num_inliers, d2);
+    EXPECT_LE(d2, 22.46) << preset << " onset frame " << k;
+  }
+  EXPECT_EQ(onsets, 4);
+}
+
+INSTANTIATE_TEST_SUITE_P(Presets, CornerOnset, ::testing::Values("best", "johansson"));
 
 }  // namespace
 }  // namespace vo
