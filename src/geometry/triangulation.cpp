@@ -9,6 +9,8 @@
 #include <Eigen/Dense>
 #include <Eigen/SVD>
 
+#include "geometry/ray_approach.h"
+
 namespace vo {
 
 OptimalCorrectionResult KanataniCorrection(const Eigen::Matrix3d& F, const Eigen::Vector2d& x1,
@@ -128,14 +130,9 @@ bool TriangulateMidpoint(const Eigen::Matrix<double, 3, 4>& P1,
   const Eigen::Vector3d c1 = -M1i * P1.col(3), c2 = -M2i * P2.col(3);
   const Eigen::Vector3d d1 = (M1i * Eigen::Vector3d(x1.x(), x1.y(), 1.0)).normalized();
   const Eigen::Vector3d d2 = (M2i * Eigen::Vector3d(x2.x(), x2.y(), 1.0)).normalized();
-  // Closest points c1 + s d1, c2 + t d2: solve the 2x2 normal equations.
-  const Eigen::Vector3d w = c1 - c2;
-  const double b = d1.dot(d2), d = d1.dot(w), e = d2.dot(w);
-  const double den = 1.0 - b * b;
-  if (den < 1e-15) return false;
-  const double s = (b * e - d) / den;
-  const double t = (e - b * d) / den;
-  *X = 0.5 * ((c1 + s * d1) + (c2 + t * d2));
+  const internal::RayApproach ra = internal::ClosestApproach(c1, d1, c2, d2);
+  if (ra.parallel) return false;
+  *X = 0.5 * (ra.p1 + ra.p2);
   return X->allFinite();
 }
 
@@ -163,4 +160,29 @@ bool RectifiedTriangulationCovariance(const StereoCamera& c, const Eigen::Vector
   return cov->allFinite();
 }
 
+namespace internal {
+
+RayApproach ClosestApproach(const Eigen::Vector3d& c1, const Eigen::Vector3d& d1,
+                            const Eigen::Vector3d& c2, const Eigen::Vector3d& d2) {
+  RayApproach out;
+  const Eigen::Vector3d w0 = c1 - c2;
+  const double a = d1.dot(d1), b = d1.dot(d2), c = d2.dot(d2);
+  const double d = d1.dot(w0), e = d2.dot(w0);
+  const double den = a * c - b * b;
+  if (!(den > 1e-14 * a * c) || c <= 0.0) {
+    // Parallel (Doc 6.5 p.16: "if dotp == 0, m2 should be -dotbv2"): any point
+    // of ray 1 works; take c1 and its foot on ray 2.
+    out.parallel = true;
+    out.s = 0.0;
+    out.t = c > 0.0 ? e / c : 0.0;
+  } else {
+    out.s = (b * e - c * d) / den;
+    out.t = (a * e - b * d) / den;
+  }
+  out.p1 = c1 + out.s * d1;
+  out.p2 = c2 + out.t * d2;
+  return out;
+}
+
+}  // namespace internal
 }  // namespace vo

@@ -17,6 +17,7 @@
 #include "geometry/robust_covariance.h"
 #include "geometry/stereo_projection.h"
 #include "motion_solver/disparity_offset_prior.h"
+#include "motion_solver/motion3d.h"
 #include "vo/geometry/so3.h"
 #include "vo/motion_solver/schonemann.h"
 

@@ -12,9 +12,11 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 
+#include "motion_solver/motion3d.h"
 #include "vo/geometry/so3.h"
 
 namespace vo {
+namespace internal {
 namespace motion3d {
 namespace {
 
@@ -234,6 +236,7 @@ bool CheckObservable(const Matrix6d& covariance, double max_rotation_sigma,
 }
 
 }  // namespace motion3d
+}  // namespace internal
 
 namespace internal {
 namespace {

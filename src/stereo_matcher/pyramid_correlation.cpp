@@ -10,6 +10,8 @@
 
 #include <Eigen/LU>
 
+#include "geometry/ray_approach.h"
+
 namespace vo {
 
 Status PyramidCorrelationOptions::Validate() const {
@@ -37,28 +39,6 @@ Status PyramidCorrelationOptions::Validate() const {
   VO_VALIDATE(refine_iterations >= 0 && refine_iterations <= 50, "refine_iterations",
               refine_iterations);
   return OkStatus();
-}
-
-RayApproach ClosestApproach(const Eigen::Vector3d& c1, const Eigen::Vector3d& d1,
-                            const Eigen::Vector3d& c2, const Eigen::Vector3d& d2) {
-  RayApproach out;
-  const Eigen::Vector3d w0 = c1 - c2;
-  const double a = d1.dot(d1), b = d1.dot(d2), c = d2.dot(d2);
-  const double d = d1.dot(w0), e = d2.dot(w0);
-  const double den = a * c - b * b;
-  if (!(den > 1e-14 * a * c) || c <= 0.0) {
-    // Parallel (Doc 6.5 p.16: "if dotp == 0, m2 should be -dotbv2"): any point
-    // of ray 1 works; take c1 and its foot on ray 2.
-    out.parallel = true;
-    out.s = 0.0;
-    out.t = c > 0.0 ? e / c : 0.0;
-  } else {
-    out.s = (b * e - c * d) / den;
-    out.t = (a * e - b * d) / den;
-  }
-  out.p1 = c1 + out.s * d1;
-  out.p2 = c2 + out.t * d2;
-  return out;
 }
 
 namespace {
@@ -176,7 +156,7 @@ bool PyramidCorrelationMatcher::Triangulate(const StereoCamera& cam, const Eigen
   const Eigen::Vector3d dl((l.x() - cam.cx) / cam.fx, (l.y() - cam.cy) / cam.fy, 1.0);
   const Eigen::Vector3d dr((r.x() - cam.cx) / cam.fx, (r.y() - cam.cy) / cam.fy, 1.0);
   const Eigen::Vector3d cr(cam.baseline, 0.0, 0.0);
-  const RayApproach ra = ClosestApproach(Eigen::Vector3d::Zero(), dl, cr, dr);
+  const internal::RayApproach ra = internal::ClosestApproach(Eigen::Vector3d::Zero(), dl, cr, dr);
   if (ra.parallel || ra.p1.z() <= 0.0 || ra.p2.z() <= 0.0) return false;
   if (gap != nullptr) {
     const double g_left = (cam.ProjectLeft(ra.p1) - cam.ProjectLeft(ra.p2)).lpNorm<1>();

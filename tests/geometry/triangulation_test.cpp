@@ -9,6 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include "geometry/ray_approach.h"
+
 #include "support/cameras.h"
 
 #include "vo/geometry/so3.h"
@@ -183,6 +185,22 @@ TEST(Triangulation, ExpectedErrorAndCovariance) {
   M /= N;
   EXPECT_NEAR(M(0, 0), S(0, 0), 0.1 * S(0, 0));
   EXPECT_NEAR(M(2, 2), S(2, 2), 0.1 * S(2, 2));
+}
+
+// The one closest-approach routine (src/geometry/ray_approach.h) behind the
+// JPL correlator's ray intersection and TriangulateMidpoint.
+TEST(RayApproach, ClosestApproachIncludingParallelRays) {
+  // Skew rays: x axis and a line parallel to y at z = 1.
+  internal::RayApproach a = internal::ClosestApproach({0, 0, 0}, {1, 0, 0}, {2, -3, 1}, {0, 1, 0});
+  EXPECT_FALSE(a.parallel);
+  EXPECT_NEAR((a.p1 - Eigen::Vector3d(2, 0, 0)).norm(), 0, 1e-12);
+  EXPECT_NEAR((a.p2 - Eigen::Vector3d(2, 0, 1)).norm(), 0, 1e-12);
+  // Parallel rays: the foot of c1 on ray 2 (the slide's dotp == 0 bug case).
+  a = internal::ClosestApproach({0, 0, 0}, {0, 0, 1}, {0.5, 0, 4}, {0, 0, 2});
+  EXPECT_TRUE(a.parallel);
+  EXPECT_NEAR((a.p1 - Eigen::Vector3d(0, 0, 0)).norm(), 0, 1e-12);
+  EXPECT_NEAR((a.p2 - Eigen::Vector3d(0.5, 0, 0)).norm(), 0, 1e-12);
+  EXPECT_NEAR((a.p1 - a.p2).norm(), 0.5, 1e-12);
 }
 
 }  // namespace

@@ -13,6 +13,8 @@
 
 #include "vo/geometry/so3.h"
 #include "vo/motion_solver/schonemann.h"
+
+#include "motion_solver/motion3d.h"
 #include "support/offset_pair.h"
 #include "support/solve_pair.h"
 #include "vo/testing/motion_fixtures.h"

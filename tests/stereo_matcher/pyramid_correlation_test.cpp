@@ -1,4 +1,4 @@
-// vo-test-libs: vo_core vo_correlation vo_detector_forstner vo_detector_box_sum vo_stereo_matcher_pyramid_correlation
+// vo-test-libs: vo_core vo_correlation vo_detector_forstner vo_detector_box_sum vo_stereo_matcher_pyramid_correlation vo_geometry_triangulation
 // Copyright (c) 2026 The vo authors. BSD-3-Clause.
 #include "vo/stereo_matcher/pyramid_correlation.h"
 
@@ -172,20 +172,6 @@ TEST(PyramidCorrelation, MiddleburyAloeShareWithinOnePixel) {
               100.0 * share);
   EXPECT_GE(share, 0.9);
   EXPECT_GE(out.size(), fs.size() / 3);
-}
-
-TEST(PyramidCorrelation, ClosestApproachIncludingParallelRays) {
-  // Skew rays: x axis and a line parallel to y at z = 1.
-  RayApproach a = ClosestApproach({0, 0, 0}, {1, 0, 0}, {2, -3, 1}, {0, 1, 0});
-  EXPECT_FALSE(a.parallel);
-  EXPECT_NEAR((a.p1 - Eigen::Vector3d(2, 0, 0)).norm(), 0, 1e-12);
-  EXPECT_NEAR((a.p2 - Eigen::Vector3d(2, 0, 1)).norm(), 0, 1e-12);
-  // Parallel rays: the foot of c1 on ray 2 (the slide's dotp == 0 bug case).
-  a = ClosestApproach({0, 0, 0}, {0, 0, 1}, {0.5, 0, 4}, {0, 0, 2});
-  EXPECT_TRUE(a.parallel);
-  EXPECT_NEAR((a.p1 - Eigen::Vector3d(0, 0, 0)).norm(), 0, 1e-12);
-  EXPECT_NEAR((a.p2 - Eigen::Vector3d(0.5, 0, 0)).norm(), 0, 1e-12);
-  EXPECT_NEAR((a.p1 - a.p2).norm(), 0.5, 1e-12);
 }
 
 TEST(PyramidCorrelation, BadInputIsAStatusOrEmpty) {

@@ -2,7 +2,7 @@
 //
 // "ml": Matthies' iterative maximum-likelihood motion refinement (Doc 6.5 p.25
 // step 6, p.26 "Big iteration" p.28; Matthies thesis B.6-B.11, which are not
-// in the seeds and are re-derived in schonemann.h / ml.cpp).
+// in the seeds and are re-derived in src/motion_solver/motion3d.h / ml.cpp).
 //
 // residual = "3d" (faithful Matthies): minimise sum e^T W e with
 //   e = Q - R P - T, W = (Sigma_Q + R Sigma_P R^T)^-1, (R, T) = T_curr_prev,

@@ -72,17 +72,4 @@ struct PyramidCorrelationOptions {
 StatusOr<std::unique_ptr<StereoMatcher>> MakePyramidCorrelationMatcher(
     const PyramidCorrelationOptions& options = {});
 
-/// Closest approach of the rays c1 + s d1 and c2 + t d2 (Doc 6.5 p.17). For
-/// parallel rays (the slide's dotp == 0 case, where its code got m2 wrong)
-/// s = 0 and t = d2·(c1 − c2) / |d2|², the foot of c1 on ray 2, and parallel
-/// is set.
-struct RayApproach {
-  Eigen::Vector3d p1 = Eigen::Vector3d::Zero();  ///< on ray 1
-  Eigen::Vector3d p2 = Eigen::Vector3d::Zero();  ///< on ray 2
-  double s = 0.0, t = 0.0;
-  bool parallel = false;
-};
-RayApproach ClosestApproach(const Eigen::Vector3d& c1, const Eigen::Vector3d& d1,
-                            const Eigen::Vector3d& c2, const Eigen::Vector3d& d2);
-
 }  // namespace vo
