@@ -1,3 +1,4 @@
+// vo-bench-libs: vo_objects
 // Copyright (c) 2026 The vo authors. BSD-3-Clause.
 //
 // The per-frame cost of the zero-translation decision (pipeline

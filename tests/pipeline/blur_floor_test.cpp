@@ -1,3 +1,4 @@
+// vo-test-libs: vo_objects
 // Copyright (c) 2026 The vo authors. BSD-3-Clause.
 //
 // The pixel-covariance floor of a frame pair whose sharpness differs

@@ -1,3 +1,4 @@
+// vo-test-libs: vo_objects
 // Copyright (c) 2026 The vo authors. BSD-3-Clause.
 //
 // The fit loop (src/pipeline/fit_loop.h): a refit after kAfterFit rejection

@@ -1,3 +1,4 @@
+// vo-test-libs: vo_objects
 // Copyright (c) 2026 The vo authors. BSD-3-Clause.
 //
 // The front end's application of a tracker's sub-pixel corrections

@@ -1,3 +1,4 @@
+// vo-test-libs: vo_objects
 // Copyright (c) 2026 The vo authors. BSD-3-Clause.
 //
 // The swapped-stereo check (src/pipeline/stereo_order.h): the right order is

@@ -1,3 +1,4 @@
+// vo-test-libs: vo_objects
 // Copyright (c) 2026 The vo authors. BSD-3-Clause.
 //
 // src/tracker/bilinear.h: the one-neighbourhood sample with gradient gives the
