@@ -65,6 +65,11 @@ TEST(RefitGuard, KeepsTheRunawayFrameWithinTenPercentOfItsStep) {
   // The runaway's patches (header).
   ASSERT_TRUE(vo::testing::ReplaceFirst(&yaml, "subpixel_window: 19", "subpixel_window: 15"));
   ASSERT_TRUE(vo::testing::ReplaceFirst(&yaml, "refine_window: 19", "refine_window: 15"));
+  // And the 3-D residual test of session 18: with residual_rigidity's
+  // `space: image` (session 25, an option then) this frame does not run away
+  // even without the guard (measured in session 26), so a preset using it
+  // would no longer test the guard here. No-op while best.yaml judges in 3-D.
+  vo::testing::ReplaceFirst(&yaml, "space: image", "space: \"3d\"");
   const std::string on_config = dir + "_best_on.yaml";
   std::ofstream(on_config) << yaml;
   const double with_guard = Frame13Error(on_config, dir + "_on");
