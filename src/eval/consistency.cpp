@@ -129,6 +129,10 @@ class ConsistencyTally {
     }
     c_.any_axis_beyond3_pct = 100.0 * any3_ / n;
     c_.any_axis_beyond5_pct = 100.0 * any5_ / n;
+    for (std::size_t i = 0; i < c_.error.size(); ++i) {
+      const Vector6d z = c_.error[i].cwiseQuotient(c_.sigma[i]);
+      for (int k = 0; k < 6; ++k) c_.axis_mean_z2[static_cast<std::size_t>(k)] += z[k] * z[k] / n;
+    }
     return c_;
   }
 
@@ -143,13 +147,15 @@ class ConsistencyTally {
 // One check's JSON member and summary line.
 void Report(const char* key, const CovarianceConsistency& c, bool world, CovarianceReport* r) {
   r->json_members += std::string(", \"") + key + "\": " + ConsistencyToJson(c, world);
-  char buf[256];
+  char buf[384];
   std::snprintf(buf, sizeof(buf),
                 "%s: %d frames, mean NEES %.3f (calibrated: [%.3f, %.3f]%s), beyond 3 / 5 "
-                "sigma on some axis %.2f / %.2f %%\n",
+                "sigma on some axis %.2f / %.2f %%, mean (error / sigma)^2 per axis "
+                "%.2f %.2f %.2f %.2f %.2f %.2f (calibrated: 1)\n",
                 key, c.frames, c.mean_nees, c.lower95, c.upper95,
                 world ? ", not claimed: errors correlated" : "", c.any_axis_beyond3_pct,
-                c.any_axis_beyond5_pct);
+                c.any_axis_beyond5_pct, c.axis_mean_z2[0], c.axis_mean_z2[1], c.axis_mean_z2[2],
+                c.axis_mean_z2[3], c.axis_mean_z2[4], c.axis_mean_z2[5]);
   r->text += buf;
 }
 
@@ -218,7 +224,8 @@ std::string ConsistencyToJson(const CovarianceConsistency& c, bool with_nees_at)
     << ", \"beyond_3sigma_pct\": " << Array6(c.beyond3_pct)
     << ", \"beyond_5sigma_pct\": " << Array6(c.beyond5_pct)
     << ", \"any_axis_beyond_3sigma_pct\": " << Num(c.any_axis_beyond3_pct)
-    << ", \"any_axis_beyond_5sigma_pct\": " << Num(c.any_axis_beyond5_pct);
+    << ", \"any_axis_beyond_5sigma_pct\": " << Num(c.any_axis_beyond5_pct)
+    << ", \"axis_mean_z2\": " << Array6(c.axis_mean_z2);
   if (with_nees_at) {
     o << ", \"nees_at_frames\": {";
     bool first = true;

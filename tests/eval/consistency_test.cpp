@@ -60,6 +60,28 @@ TEST(Consistency, CalibratedCovarianceIsInItsBand) {
   EXPECT_NEAR(c->mean_nees, 6.0, 0.3);
   for (int k = 0; k < 6; ++k) EXPECT_LT(c->beyond3_pct[k], 0.8) << k;  // expected 0.27 %
   EXPECT_EQ(c->any_axis_beyond5_pct, 0.0);
+  for (int k = 0; k < 6; ++k) EXPECT_NEAR(c->axis_mean_z2[k], 1.0, 0.1) << k;
+}
+
+// A covariance of the wrong shape: x translation's sigma half the truth and
+// rotation about y's twice it, the rest right. The mean NEES (4 + 0.25 + 4 x 1
+// = 8.25) only says "somewhat overconfident"; the per-axis means say where: 4
+// and 0.25.
+TEST(Consistency, PerAxisMeansShowAWronglyShapedCovariance) {
+  std::vector<Eigen::Isometry3d> gt, est;
+  Matrix6d truth = MotionCovariance();
+  truth(3, 5) = truth(5, 3) = 0.0;  // uncorrelated, so each axis stands alone
+  MakeRun(3000, truth, 11, &gt, &est);
+  Matrix6d reported = truth;
+  reported(3, 3) /= 4.0;
+  reported(1, 1) *= 4.0;
+  auto c = CheckCovariances(gt, est, std::vector<Matrix6d>(gt.size(), reported),
+                            CovarianceOf::kMotion);
+  ASSERT_TRUE(c.ok()) << c.status().message();
+  EXPECT_NEAR(c->axis_mean_z2[3], 4.0, 0.4);
+  EXPECT_NEAR(c->axis_mean_z2[1], 0.25, 0.03);
+  for (int k : {0, 2, 4, 5}) EXPECT_NEAR(c->axis_mean_z2[k], 1.0, 0.1) << k;
+  EXPECT_NEAR(c->mean_nees, 6.0 + 2.25, 0.5);
 }
 
 TEST(Consistency, OverconfidentCovarianceIsCaught) {
@@ -169,7 +191,8 @@ TEST(Consistency, JsonHasTheKeys) {
   ASSERT_TRUE(c.ok());
   const std::string j = ConsistencyToJson(*c, true);
   for (const char* key : {"\"mean_nees\"", "\"beyond_3sigma_pct\"", "\"beyond_5sigma_pct\"",
-                          "\"any_axis_beyond_5sigma_pct\"", "\"nees_at_frames\": {\"100\":",
+                          "\"any_axis_beyond_5sigma_pct\"", "\"axis_mean_z2\": [",
+                          "\"nees_at_frames\": {\"100\":",
                           "\"200\":"}) {
     EXPECT_NE(j.find(key), std::string::npos) << key << " in " << j;
   }

@@ -39,6 +39,10 @@ struct CovarianceConsistency {
   std::array<double, 6> beyond5_pct{};
   double any_axis_beyond3_pct = 0.0;    ///< frames beyond 3 sigma on at least one axis
   double any_axis_beyond5_pct = 0.0;
+  /// Per axis, the mean of (delta_k / sigma_k)^2: 1 for a calibrated axis. It
+  /// shows a covariance of the wrong shape whose mean NEES still looks right
+  /// (one axis too small, another too large; session 26).
+  std::array<double, 6> axis_mean_z2{};
 };
 
 enum class CovarianceOf { kMotion, kWorld };
@@ -63,7 +67,7 @@ StatusOr<CovarianceConsistency> CheckWindowCovariances(const std::vector<Eigen::
 
 /// A JSON object: frames, skipped, mean_nees, lower95, upper95,
 /// beyond_3sigma_pct [6], beyond_5sigma_pct [6], any_axis_beyond_3sigma_pct,
-/// any_axis_beyond_5sigma_pct; with nees_at_frames (every 100th evaluated
+/// any_axis_beyond_5sigma_pct, axis_mean_z2 [6]; with nees_at_frames (every 100th evaluated
 /// frame number -> NEES) when `with_nees_at` is true.
 std::string ConsistencyToJson(const CovarianceConsistency& c, bool with_nees_at = false);
 
