@@ -33,22 +33,48 @@ double EstimateNoiseSigma(const cv::Mat& gray8) {
   return std::sqrt(kPi / 2.0) * (static_cast<double>(sum) / static_cast<double>(n)) / 6.0;
 }
 
-double MeanSquaredDifference(const cv::Mat& gray8) {
-  if (gray8.empty() || gray8.type() != CV_8UC1) return 0.0;
-  std::int64_t sum = 0;  // integer sums, as in EstimateNoiseSigma
-  long n = 0;
+namespace {
+
+// Integer sums over every 4th row pair (y, y + 1), x in [0, cols - 1): the
+// squared first differences along x and along y, and with kGrey the grey
+// levels and their squares of row y (exact below 2^53, as in
+// EstimateNoiseSigma; a vectorisable loop).
+struct DifferenceSums {
+  std::int64_t dx2 = 0, dy2 = 0, grey = 0, grey2 = 0;
+  long n = 0;  ///< pixels summed
+};
+
+template <bool kGrey>
+DifferenceSums SumDifferences(const cv::Mat& gray8) {
+  DifferenceSums s;
   for (int y = 0; y + 1 < gray8.rows; y += 4) {
     const std::uint8_t* r0 = gray8.ptr<std::uint8_t>(y);
     const std::uint8_t* r1 = gray8.ptr<std::uint8_t>(y + 1);
-    std::int64_t row = 0;
+    std::int64_t rx = 0, ry = 0, rs = 0, rs2 = 0;
     for (int x = 0; x + 1 < gray8.cols; ++x) {
       const int dx = r0[x + 1] - r0[x], dy = r1[x] - r0[x];
-      row += dx * dx + dy * dy;
+      rx += dx * dx;
+      ry += dy * dy;
+      if (kGrey) {
+        rs += r0[x];
+        rs2 += r0[x] * r0[x];
+      }
     }
-    sum += row;
-    n += 2L * (gray8.cols - 1);
+    s.dx2 += rx;
+    s.dy2 += ry;
+    s.grey += rs;
+    s.grey2 += rs2;
+    s.n += gray8.cols - 1;
   }
-  return n > 0 ? static_cast<double>(sum) / static_cast<double>(n) : 0.0;
+  return s;
+}
+
+}  // namespace
+
+double MeanSquaredDifference(const cv::Mat& gray8) {
+  if (gray8.empty() || gray8.type() != CV_8UC1) return 0.0;
+  const DifferenceSums s = SumDifferences<false>(gray8);
+  return s.n > 0 ? static_cast<double>(s.dx2 + s.dy2) / static_cast<double>(2 * s.n) : 0.0;
 }
 
 double NoiseDifferenceGain(int level) {
@@ -104,34 +130,16 @@ std::vector<double> BlurRatios(const std::vector<cv::Mat>& pyramid) {
 AxisSharpness MeasureAxisSharpness(const cv::Mat& gray8) {
   AxisSharpness out;
   if (gray8.empty() || gray8.type() != CV_8UC1 || gray8.rows < 3 || gray8.cols < 3) return out;
-  std::int64_t sx = 0, sy = 0, sum = 0, sum2 = 0;  // integer sums, as above
-  long n = 0;
-  for (int y = 0; y + 1 < gray8.rows; y += 4) {
-    const std::uint8_t* r0 = gray8.ptr<std::uint8_t>(y);
-    const std::uint8_t* r1 = gray8.ptr<std::uint8_t>(y + 1);
-    std::int64_t rx = 0, ry = 0, rs = 0, rs2 = 0;
-    for (int x = 0; x + 1 < gray8.cols; ++x) {
-      const int dx = r0[x + 1] - r0[x], dy = r1[x] - r0[x];
-      rx += dx * dx;
-      ry += dy * dy;
-      rs += r0[x];
-      rs2 += r0[x] * r0[x];
-    }
-    sx += rx;
-    sy += ry;
-    sum += rs;
-    sum2 += rs2;
-    n += gray8.cols - 1;
-  }
-  if (n == 0) return out;
+  const DifferenceSums s = SumDifferences<true>(gray8);
+  if (s.n == 0) return out;
   const double sigma = EstimateNoiseSigma(gray8);
   const double noise = sigma * sigma;
-  const double dn = static_cast<double>(n);
-  const double mean = static_cast<double>(sum) / dn;
-  const double var = static_cast<double>(sum2) / dn - mean * mean - noise;
+  const double dn = static_cast<double>(s.n);
+  const double mean = static_cast<double>(s.grey) / dn;
+  const double var = static_cast<double>(s.grey2) / dn - mean * mean - noise;
   if (!(var > 0.0)) return out;
-  out.x = std::max(0.0, static_cast<double>(sx) / dn - 2.0 * noise) / var;
-  out.y = std::max(0.0, static_cast<double>(sy) / dn - 2.0 * noise) / var;
+  out.x = std::max(0.0, static_cast<double>(s.dx2) / dn - 2.0 * noise) / var;
+  out.y = std::max(0.0, static_cast<double>(s.dy2) / dn - 2.0 * noise) / var;
   return out;
 }
 

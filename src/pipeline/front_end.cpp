@@ -44,7 +44,7 @@ void HeadFrontEnd::BeginFrame(const StereoFrame& frame) {
       BuildPyramid(frame.right, pyramid_levels, &curr.right_pyramid);
     }
   });
-  if (measure_sharpness) curr_sharpness_ = MeasureAxisSharpness(frame.left);
+  if (blur_floor > 0.0) curr_sharpness_ = MeasureAxisSharpness(frame.left);
   corr_.clear();
 }
 
@@ -139,14 +139,13 @@ void HeadFrontEnd::Attempt(const TrackingInput& input, const PipelineOptions& op
     KeepMatches(tout, options, out);
   }
   Correspondences& c = out->c;
-  AddBlurFloor(options.blur_floor, &c);
+  AddBlurFloor(&c);
   c.inlier.assign(c.matches.size(), 1);
   if (out->status.ok()) RejectBeforeFit(out);
 }
 
-void HeadFrontEnd::AddBlurFloor(double gain, Correspondences* c) {
-  blur_floor_px_ = measure_sharpness ? BlurFloorSigma(prev_sharpness_, curr_sharpness_, gain)
-                                     : Eigen::Vector2d::Zero();
+void HeadFrontEnd::AddBlurFloor(Correspondences* c) {
+  blur_floor_px_ = BlurFloorSigma(prev_sharpness_, curr_sharpness_, blur_floor);
   if (blur_floor_px_.isZero()) return;
   const Eigen::Matrix2d S = blur_floor_px_.cwiseAbs2().asDiagonal();
   for (StereoFeature& q : c->Q) AddCommonShiftCovariance(S, camera, &q);

@@ -64,8 +64,9 @@ class HeadFrontEnd {
   const TaskRunner* tasks = nullptr;
   FrameState prev;
   FrameState curr;
-  /// Measure each left image's sharpness in BeginFrame (blur_floor > 0).
-  bool measure_sharpness = false;
+  /// PipelineOptions::blur_floor; > 0: each left image's sharpness is
+  /// measured in BeginFrame and the floor added in Attempt.
+  double blur_floor = 0.0;
 
   /// Sets the pyramid depth from the stages' needs.
   void FinishSetup();
@@ -108,7 +109,7 @@ class HeadFrontEnd {
                       TrackAttempt* out);
   void KeepMatches(const TrackingOutput& tout, const PipelineOptions& options, TrackAttempt* out);
   void RejectBeforeFit(TrackAttempt* out);
-  void AddBlurFloor(double gain, Correspondences* c);
+  void AddBlurFloor(Correspondences* c);
 
   std::int64_t next_track_id_ = 0;
   AxisSharpness prev_sharpness_, curr_sharpness_;

@@ -1043,7 +1043,7 @@ StatusOr<Pipeline> PipelineBuilder::Build() {
       impl->heads.push_back(std::move(h));
     }
   }
-  for (internal::HeadFrontEnd& h : impl->heads) h.measure_sharpness = s.options.blur_floor > 0.0;
+  for (internal::HeadFrontEnd& h : impl->heads) h.blur_floor = s.options.blur_floor;
   impl->ShareTaskRunner(MakeTaskRunner(s.options.threads));
   state_ = std::make_unique<State>();
   return Pipeline(std::move(impl));
